@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.22)
+project(skelseg VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the pipeline's budgets are set for optimised code.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SKELSEG_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(SKELSEG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SKELSEG_BUILD_BENCH "Build the benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(TBB REQUIRED)
+find_package(OpenVDB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+
+set(SKELSEG_WARNINGS -Wall -Wextra)
+if(SKELSEG_WERROR)
+  list(APPEND SKELSEG_WARNINGS -Werror)
+endif()
+
+# The library: every .cpp under src/skelseg, one algorithm per file.
+file(GLOB_RECURSE SKELSEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/skelseg/*.cpp)
+add_library(libskelseg STATIC ${SKELSEG_LIB_SOURCES})
+set_target_properties(libskelseg PROPERTIES OUTPUT_NAME skelseg)
+target_include_directories(libskelseg PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(libskelseg PRIVATE ${SKELSEG_WARNINGS})
+target_compile_definitions(libskelseg PUBLIC SKELSEG_VERSION="${PROJECT_VERSION}"
+  SKELSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(libskelseg PUBLIC
+  Eigen3::Eigen ${OpenCV_LIBS} TBB::tbb OpenVDB::openvdb nlohmann_json::nlohmann_json
+  spdlog::spdlog PkgConfig::XXHASH)
+target_include_directories(libskelseg SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+add_executable(skelseg src/apps/skelseg.cpp)
+target_compile_options(skelseg PRIVATE ${SKELSEG_WARNINGS})
+target_link_libraries(skelseg PRIVATE libskelseg CLI11::CLI11)
+
+if(SKELSEG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test executable per file in tests/, named after it.
+  file(GLOB SKELSEG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+  add_library(skelseg_testing STATIC ${CMAKE_SOURCE_DIR}/tests/support/testing.cpp)
+  target_link_libraries(skelseg_testing PUBLIC libskelseg GTest::gtest)
+  target_compile_definitions(skelseg_testing PUBLIC
+    SKELSEG_BINARY="$<TARGET_FILE:skelseg>" SKELSEG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  foreach(src ${SKELSEG_TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE ${SKELSEG_WARNINGS})
+    target_link_libraries(${name} PRIVATE skelseg_testing GTest::gtest_main)
+    add_dependencies(${name} skelseg)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endforeach()
+endif()
+
+if(SKELSEG_BUILD_BENCH)
+  file(GLOB SKELSEG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.cpp)
+  foreach(src ${SKELSEG_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE ${SKELSEG_WARNINGS})
+    target_link_libraries(${name} PRIVATE libskelseg)
+  endforeach()
+endif()

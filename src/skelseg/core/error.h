@@ -1,0 +1,45 @@
+// Errors and exit codes shared by the library and the command-line tools.
+//
+// InputError  : the user's data is wrong (a file, a field, a frame). Exit code 2.
+//               what() reads "FILE:FIELD: message", FIELD being a JSON pointer,
+//               a frame, or empty when the whole file is at fault.
+// InternalError: a bug or an environment fault (disk full, ...). Exit code 3.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace skelseg {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitRegression = 1,  // a check ran and failed (regression runs)
+  kExitBadInput = 2,
+  kExitInternal = 3,
+};
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, std::string field, std::string message)
+      : std::runtime_error(compose(file, field, message)),
+        file_(std::move(file)), field_(std::move(field)), message_(std::move(message)) {}
+  const std::string& file() const { return file_; }
+  const std::string& field() const { return field_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  static std::string compose(const std::string& file, const std::string& field,
+                             const std::string& message) {
+    std::string s = file.empty() ? std::string("<input>") : file;
+    if (!field.empty()) s += ":" + field;
+    return s + ": " + message;
+  }
+  std::string file_, field_, message_;
+};
+
+class InternalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace skelseg

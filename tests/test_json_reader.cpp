@@ -1,0 +1,60 @@
+#include "skelseg/core/json_reader.h"
+
+#include <gtest/gtest.h>
+
+#include "skelseg/core/error.h"
+
+using skelseg::InputError;
+using skelseg::JsonRef;
+
+namespace {
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST(JsonReader, NamesFileAndPointerOfBadField) {
+  auto j = nlohmann::json::parse(R"({"skeleton": {"nodes": {"l_elbow": {"radius": -0.01}}}})");
+  JsonRef root(j, "annotations.json");
+  std::string e = error_of([&] { root["skeleton"]["nodes"]["l_elbow"]["radius"].positive(); });
+  EXPECT_EQ(e, "annotations.json:/skeleton/nodes/l_elbow/radius: expected a positive number, got -0.01");
+}
+
+TEST(JsonReader, MissingAndUnknownFields) {
+  auto j = nlohmann::json::parse(R"({"a": {"b": 1, "c/d": 2}})");
+  JsonRef root(j, "f.json");
+  EXPECT_EQ(error_of([&] { root["a"]["x"]; }), "f.json:/a/x: required field is missing");
+  EXPECT_NE(error_of([&] { root["a"].only_keys({"b"}); }).find("f.json:/a/c~1d: unknown field"),
+            std::string::npos);
+}
+
+TEST(JsonReader, RejectsNonOrthonormalRotation) {
+  auto j = nlohmann::json::parse("[1,0,0,0, 0,2,0,0, 0,0,1,0, 0,0,0,1]");
+  EXPECT_NE(error_of([&] { JsonRef(j, "s.json", "/pose").rigid_transform(); }).find("not orthonormal"),
+            std::string::npos);
+  auto k = nlohmann::json::parse("[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1,1]");
+  EXPECT_NE(error_of([&] { JsonRef(k, "s.json", "/pose").rigid_transform(); }).find("last row"),
+            std::string::npos);
+  auto m = nlohmann::json::parse("[-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]");
+  EXPECT_NE(error_of([&] { JsonRef(m, "s.json").rigid_transform(); }).find("reflection"),
+            std::string::npos);
+}
+
+TEST(JsonReader, IntegersAndNumbers) {
+  auto j = nlohmann::json::parse(R"({"n": 3.0, "f": 3.5, "s": "x"})");
+  JsonRef root(j, "f.json");
+  EXPECT_EQ(root["n"].integer(), 3);
+  EXPECT_NE(error_of([&] { root["f"].integer(); }).find("whole number"), std::string::npos);
+  EXPECT_NE(error_of([&] { root["s"].number(); }).find("expected a number, got the string"),
+            std::string::npos);
+}
+
+TEST(JsonReader, FileErrors) {
+  EXPECT_NE(error_of([] { skelseg::read_json_file("/nonexistent/x.json"); }).find("does not exist"),
+            std::string::npos);
+}
