@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
+# run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
+# from one run are what we compare). Usage: bash bench/run.sh [fusion ...]
+# Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${SKELSEG_BUILD_DIR:-build}
+cases=("$@")
+[ ${#cases[@]} -gt 0 ] || cases=(fusion)
+bash scripts/install_deps.sh >/dev/null
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" --parallel "$(nproc)" >/dev/null
+work=$(mktemp -d /tmp/skelseg-bench.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(date -u +%F)"
+
+for c in "${cases[@]}"; do
+  case "$c" in
+    fusion)
+      "$build/skelseg" synth --toy humanoid --seed 7 --cameras 36 --rings 3 --width 640 --height 480 \
+        --out "$work/scan" >/dev/null
+      for res in 128 256; do
+        mine2=$("$build/bench_fuse_scan" "$work/scan" --resolution $res --threads 2)
+        mine1=$("$build/bench_fuse_scan" "$work/scan" --resolution $res --threads 1)
+        origin=$(echo "$mine2" | /usr/bin/python3 -c 'import json,sys; print(*json.load(sys.stdin)["origin"])')
+        peer=$(/usr/bin/python3 bench/open3d_fusion.py "$work/scan" --origin $origin --resolution $res --truncation-voxels 4)
+        echo "$mine2"; echo "$mine1"; echo "$peer"
+        /usr/bin/python3 - "$mine2" "$mine1" "$peer" <<'PY'
+import json, sys
+m2, m1, p = (json.loads(a) for a in sys.argv[1:])
+fast = min(p["scalable_ms_per_frame"], p["uniform_ms_per_frame"])
+print(f"fusion {m2['width']}x{m2['height']} into {m2['resolution']}^3, {m2['frames']} frames: "
+      f"skelseg {m2['ms_per_frame']:.2f} ms/frame (2 threads), {m1['ms_per_frame']:.2f} (1 thread); "
+      f"Open3D Scalable {p['scalable_ms_per_frame']:.2f}, Uniform {p['uniform_ms_per_frame']:.2f}; "
+      f"speed-up vs Open3D's fastest: {fast / m2['ms_per_frame']:.2f}x")
+PY
+      done
+      ;;
+    *) echo "unknown benchmark case: $c" >&2; exit 2 ;;
+  esac
+done
