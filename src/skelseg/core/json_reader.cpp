@@ -35,6 +35,20 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
     return nlohmann::json::parse(buffer.str());
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path.string(), "", std::string("not valid JSON: ") + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number too large for a double (1e999): nlohmann names the literal but not
+    // its place, so find the literal's line ourselves.
+    std::string what = e.what(), text = buffer.str(), field;
+    size_t open = what.find('\''), close = what.rfind('\'');
+    if (open != std::string::npos && close > open) {
+      size_t at = text.find(what.substr(open + 1, close - open - 1));
+      if (at != std::string::npos) {
+        field = "line " + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n'));
+      }
+    }
+    throw InputError(path.string(), field,
+                     std::string("not valid JSON: a number is out of range (numbers must be "
+                                 "finite doubles): ") + e.what());
   }
 }
 
