@@ -9,7 +9,8 @@
 // Every problem is an InputError naming the file and the field, line or frame.
 //
 // Decisions (documented here because FORMATS.md leaves them open):
-//   skelseg-scan/1: "name" is optional (the folder name is used); every other field
+//   skelseg-scan/1: "name" is optional (the folder name is used); image paths are relative
+//     to the folder of scan.json (an absolute path is accepted as is); every other field
 //     follows FORMATS.md; unknown fields are errors at every level, top level included,
 //     so a misspelt optional field ("volum") can never silently fall back to a default.
 //     A frame's "camera_to_world" is required, "time" is optional (0).
@@ -18,9 +19,10 @@
 //     Intrinsics come from intrinsics.K.txt or camera-intrinsics.txt (3x3 K) when the
 //     folder has one, else TUM's published default fx = fy = 525, cx = 319.5, cy = 239.5,
 //     which is only accepted for 640x480 depth images. width/height are read from the
-//     first depth image. Each depth frame takes the nearest rgb frame (none when no rgb
-//     is within tolerance) and the nearest pose (the frame is dropped when no pose is
-//     within tolerance; if no frame remains it is an error). time = the depth timestamp.
+//     first depth image. rgb.txt is optional. Each depth frame takes the nearest rgb
+//     frame (none when no rgb is within tolerance) and the nearest pose (the frame is
+//     dropped when no pose is within tolerance; if no frame remains it is an error).
+//     time = the depth timestamp. Listed files that are used must exist.
 //   7scenes: depth_scale 1000 (mm); intrinsics file (camera-intrinsics.txt or
 //     intrinsics.K.txt, a 3x3 K) is required; width/height from the first depth image;
 //     colour is assumed registered to depth (color_intrinsics = depth_intrinsics);
