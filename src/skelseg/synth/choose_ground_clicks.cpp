@@ -1,0 +1,45 @@
+#include "skelseg/synth/choose_ground_clicks.h"
+
+#include <cmath>
+
+#include "skelseg/synth/synth_random.h"
+
+namespace skelseg {
+
+std::vector<Click> choose_ground_clicks(const RenderedView& view, const cv::Mat& depth_mm, int frame,
+                                        int count, double noise_px, uint64_t key) {
+  const int reach = static_cast<int>(std::ceil(3.0 * noise_px * std::sqrt(2.0))) + 1;
+  const int w = view.width, h = view.height;
+  auto good = [&](int x, int y) {
+    return view.hit[static_cast<size_t>(y) * w + x] == kHitSlabTop && depth_mm.at<uint16_t>(y, x) > 0;
+  };
+  // Candidates: pixels whose whole neighbourhood sees the top face with depth.
+  std::vector<Eigen::Vector2i> candidates;
+  for (int y = reach; y < h - reach; ++y) {
+    for (int x = reach; x < w - reach; ++x) {
+      bool ok = true;
+      for (int dy = -reach; dy <= reach && ok; ++dy)
+        for (int dx = -reach; dx <= reach && ok; ++dx) ok = good(x + dx, y + dy);
+      if (ok) candidates.emplace_back(x, y);
+    }
+  }
+  SynthRng rng(key);
+  // A seeded shuffle, then greedy picks that keep the clicks apart.
+  for (size_t i = candidates.size(); i > 1; --i) std::swap(candidates[i - 1], candidates[rng.below(i)]);
+  const double min_apart = w / 6.0;
+  std::vector<Click> clicks;
+  for (const auto& c : candidates) {
+    if (static_cast<int>(clicks.size()) >= count) break;
+    bool apart = true;
+    for (const auto& k : clicks) apart = apart && (k.pixel - c.cast<double>()).norm() >= min_apart;
+    if (!apart) continue;
+    Click k;
+    k.frame = frame;
+    k.pixel = c.cast<double>() +
+              noise_px * Eigen::Vector2d(rng.normal_truncated(3.0), rng.normal_truncated(3.0));
+    clicks.push_back(k);
+  }
+  return clicks;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,50 @@
+// A synthetic RGB-D scan of a procedural plush toy, with annotations and truth.
+//
+// In : the options below and an output folder (created if needed).
+// Out: out_dir/scan.json (skelseg-scan/1), depth/NNNNNN.png (16-bit mm),
+//      color/NNNNNN.png (8-bit RGB), annotations.json (skelseg-annotations/1:
+//      ground clicks and every node clicked in two frames, with radii),
+//      truth.json + truth_surface.bin (skelseg-truth/1, see truth.h).
+// Everything is a pure function of the options: the same options give
+// byte-identical files whatever the thread count. Bad options are InputErrors
+// naming the option ("synth options:cameras: ...").
+//
+// Frames: the model frame is +Y up; the world is the model moved by a rigid
+// transform whose rotation is tilt_deg about a seed-chosen axis (at most 27 deg
+// from horizontal, so no world axis is up) plus a seed-chosen translation
+// (each coordinate within +-0.3 m). truth.json holds world_to_model.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace skelseg {
+
+struct SynthOptions {
+  std::string toy = "humanoid";  // "humanoid" (bear) or "quadruped" (dog)
+  uint64_t seed = 1;             // all randomness derives from it
+  int cameras = 36;              // 24..48, spread over the rings
+  int rings = 3;                 // 2..3 elevations (see ring_cameras.h)
+  int width = 640, height = 480; // 32..4096 px; fx = fy = 570 * width / 640, centred
+  double tilt_deg = 20.0;        // 0..45, rotation of the world frame against the model
+  // Depth noise (see depth_noise.h): sigma = depth_sigma_at_half_m * (z / 0.5 m)^2,
+  // dropout at grazing incidence, 0.05% outliers. false: exact depth, only the
+  // 1 mm quantisation.
+  bool noise = true;
+  double depth_sigma_at_half_m = 0.001;  // m, 0..0.01
+  double click_noise_px = 1.5;           // 0..5, standard deviation per axis, truncated at 3 sigma
+  int ground_click_frames = 3;           // 2..8 frames with ground clicks
+  int ground_clicks_per_frame = 2;       // 1..8
+  int surface_candidates = 60000;        // 1000..1000000 truth surface samples drawn (about half are kept)
+};
+
+struct SynthResult {
+  std::filesystem::path scan_dir;     // holds scan.json
+  std::filesystem::path annotations;  // annotations.json
+  std::filesystem::path truth;        // truth.json
+};
+
+SynthResult synth_scan(const SynthOptions& options, const std::filesystem::path& out_dir);
+
+}  // namespace skelseg

@@ -1,0 +1,54 @@
+// A procedural plush toy with ground truth: analytic primitives, each labelled
+// with its skeleton bone, standing on a ground slab.
+//
+// In : the toy kind ("humanoid": a bear with a big head, arms pressed against the
+//      belly and legs touching; "quadruped": a dog whose left and right legs touch)
+//      and a seed that jitters proportions (every contact is re-solved afterwards).
+// Out: the model in the model frame: +Y up (ground normal), origin on the ground
+//      under the toy, metres. About 0.19-0.2 m tall/long, fits a 0.25 m cube at
+//      any tilt up to 45 degrees. Contacts (arm/belly, left/right legs) overlap by
+//      kContactOverlap so a 2 mm voxel grid fuses them.
+// The skeleton follows FORMATS.md section 2 exactly (node names and order);
+// a primitive's bone is an index into tree.bones() (child-node order).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "skelseg/core/skeleton.h"
+#include "skelseg/synth/primitive.h"
+
+namespace skelseg {
+
+constexpr double kContactOverlap = 0.0015;  // m, depth of the arm/belly and leg/leg overlaps
+
+struct ToyModel {
+  std::string kind;                    // "humanoid" or "quadruped"
+  SkeletonTree tree;                   // the template, FORMATS.md section 2
+  std::vector<Eigen::Vector3d> nodes;  // joint centres, model frame (m), parallel to tree.names
+  std::vector<double> node_radii;      // node sphere radii (m), from the primitives there
+  std::vector<Primitive> primitives;   // the toy is their union
+  // The ground slab: an axis-aligned box in the model frame whose top face is y = 0.
+  Eigen::Vector3d slab_min = Eigen::Vector3d(-0.2, -0.02, -0.2);
+  Eigen::Vector3d slab_max = Eigen::Vector3d(0.2, 0.0, 0.2);
+};
+
+// The humanoid or quadruped template tree; anything else is an InputError.
+SkeletonTree toy_skeleton(const std::string& kind);
+
+ToyModel make_toy_model(const std::string& kind, uint64_t seed);
+
+// Signed distance (m) to the toy (union of primitives, slab excluded), model frame.
+// Exact outside the toy; inside, never deeper than the truth. `nearest` receives
+// the index of the primitive with the smallest distance.
+double toy_sdf(const ToyModel& model, const Eigen::Vector3d& x_model, int* nearest = nullptr);
+
+// Exact signed distance (m) to the ground slab box, model frame.
+double slab_sdf(const ToyModel& model, const Eigen::Vector3d& x_model);
+
+// The primitive named `name`; an InternalError when absent.
+const Primitive& find_primitive(const ToyModel& model, const std::string& name);
+
+}  // namespace skelseg
