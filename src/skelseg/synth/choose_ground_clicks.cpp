@@ -1,6 +1,7 @@
 #include "skelseg/synth/choose_ground_clicks.h"
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "skelseg/synth/synth_random.h"
 
@@ -10,19 +11,20 @@ std::vector<Click> choose_ground_clicks(const RenderedView& view, const cv::Mat&
                                         int count, double noise_px, uint64_t key) {
   const int reach = static_cast<int>(std::ceil(3.0 * noise_px * std::sqrt(2.0))) + 1;
   const int w = view.width, h = view.height;
-  auto good = [&](int x, int y) {
-    return view.hit[static_cast<size_t>(y) * w + x] == kHitSlabTop && depth_mm.at<uint16_t>(y, x) > 0;
-  };
-  // Candidates: pixels whose whole neighbourhood sees the top face with depth.
+  // Candidates: pixels whose whole neighbourhood sees the top face with depth
+  // (an erosion of the "good pixel" mask by the noise's reach).
+  cv::Mat good(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      good.at<uint8_t>(y, x) =
+          view.hit[static_cast<size_t>(y) * w + x] == kHitSlabTop && depth_mm.at<uint16_t>(y, x) > 0;
+  cv::Mat inner;
+  cv::erode(good, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)),
+            cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   std::vector<Eigen::Vector2i> candidates;
-  for (int y = reach; y < h - reach; ++y) {
-    for (int x = reach; x < w - reach; ++x) {
-      bool ok = true;
-      for (int dy = -reach; dy <= reach && ok; ++dy)
-        for (int dx = -reach; dx <= reach && ok; ++dx) ok = good(x + dx, y + dy);
-      if (ok) candidates.emplace_back(x, y);
-    }
-  }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (inner.at<uint8_t>(y, x)) candidates.emplace_back(x, y);
   SynthRng rng(key);
   // A seeded shuffle, then greedy picks that keep the clicks apart.
   for (size_t i = candidates.size(); i > 1; --i) std::swap(candidates[i - 1], candidates[rng.below(i)]);

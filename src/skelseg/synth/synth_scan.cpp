@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -146,12 +147,9 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
       if (!cv::imwrite(dp.string(), depth, png_params) || !cv::imwrite(cp.string(), bgr, png_params)) {
         throw InternalError("cannot write frame images under " + out_dir.string());
       }
-      for (int g : ground_frames) {
-        if (g == static_cast<int>(f)) {
-          ground_clicks[f] = choose_ground_clicks(view, depth, g, o.ground_clicks_per_frame, o.click_noise_px,
-                                                  stream_key(o.seed, {0x47524E44, f}));
-        }
-      }
+      // Clicks for every frame (cheap); the planned frames are used first.
+      ground_clicks[f] = choose_ground_clicks(view, depth, static_cast<int>(f), o.ground_clicks_per_frame,
+                                              o.click_noise_px, stream_key(o.seed, {0x47524E44, f}));
     }
   });
 
@@ -178,9 +176,17 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   write_json(out_dir / "scan.json", scan);
 
   // annotations.json
+  // Ground clicks from the planned frames; where they see too little ground,
+  // from further frames in order, until there are 4+ clicks in 2+ frames.
   json gclicks = json::array();
   int ground_count = 0, ground_frames_used = 0;
-  for (const auto& clicks : ground_clicks) {
+  std::vector<int> order = ground_frames;
+  for (int f = 0; f < o.cameras; ++f)
+    if (std::find(order.begin(), order.end(), f) == order.end()) order.push_back(f);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const bool planned = k < ground_frames.size();
+    if (!planned && ground_count >= 4 && ground_frames_used >= 2) break;
+    const auto& clicks = ground_clicks[order[k]];
     ground_frames_used += clicks.empty() ? 0 : 1;
     for (const auto& c : clicks) {
       gclicks.push_back(click_json(c));
