@@ -1,13 +1,133 @@
-// skelseg: the command-line entry point. Argument parsing and wiring only.
+// skelseg: the command-line entry point. Argument parsing and wiring only; the work
+// is done by the library. Exit codes: 0 success, 2 bad input (the message names the
+// file and the field), 3 internal failure.
+#include <tbb/global_control.h>
+
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 #include "skelseg/core/error.h"
+#include "skelseg/core/log.h"
+#include "skelseg/synth/synth_scan.h"
+
+namespace fs = std::filesystem;
+using namespace skelseg;
+
+namespace {
+
+struct GlobalOptions {
+  std::string log_format = "human";
+  std::string log_level = "info";
+  int threads = 0;
+};
+
+// Runs a subcommand body, turning errors into exit codes and one log line.
+int guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    log_error("bad_input", e.what(), {{"file", e.file()}, {"field", e.field()}, {"exit_code", 2}});
+    return kExitBadInput;
+  } catch (const InternalError& e) {
+    log_error("internal_error", e.what(), {{"exit_code", 3}});
+    return kExitInternal;
+  } catch (const std::exception& e) {
+    log_error("internal_error", e.what(), {{"exit_code", 3}});
+    return kExitInternal;
+  }
+}
+
+// Refuses to write a scan over a non-empty folder: stale frames would mix in.
+void require_empty_or_absent(const fs::path& dir, bool overwrite) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "", "exists and is not a folder");
+  if (fs::is_empty(dir, ec)) return;
+  if (!overwrite) throw InputError(dir.string(), "", "folder is not empty (pass --overwrite to replace it)");
+  fs::remove_all(dir);
+}
+
+void add_synth(CLI::App& app, int* result) {
+  auto opts = std::make_shared<SynthOptions>();
+  auto out = std::make_shared<std::string>();
+  auto overwrite = std::make_shared<bool>(false);
+  auto no_noise = std::make_shared<bool>(false);
+  CLI::App* sub = app.add_subcommand(
+      "synth",
+      "Write a synthetic RGB-D scan of a procedural plush toy (skelseg-scan/1), its annotations and "
+      "its ground truth (labelled surface, nodes, ground plane). Deterministic by seed.");
+  sub->add_option("--out", *out, "Output folder (scan.json, depth/, color/, annotations.json, truth.json)")
+      ->required();
+  sub->add_option("--toy", opts->toy, "humanoid (bear) or quadruped (dog)")
+      ->check(CLI::IsMember({"humanoid", "quadruped"}))
+      ->capture_default_str();
+  sub->add_option("--seed", opts->seed, "Random seed")->capture_default_str();
+  sub->add_option("--cameras", opts->cameras, "Number of cameras, 24..48")->capture_default_str();
+  sub->add_option("--rings", opts->rings, "Camera rings, 2..3")->capture_default_str();
+  sub->add_option("--width", opts->width, "Image width (px)")->capture_default_str();
+  sub->add_option("--height", opts->height, "Image height (px)")->capture_default_str();
+  sub->add_option("--tilt-deg", opts->tilt_deg, "Tilt of the world frame against the model frame (degrees)")
+      ->capture_default_str();
+  sub->add_option("--click-noise-px", opts->click_noise_px, "Annotation click noise (px, std dev)")
+      ->capture_default_str();
+  sub->add_flag("--no-noise", *no_noise, "Exact depth (only the 1 mm quantisation)");
+  sub->add_flag("--overwrite", *overwrite, "Replace a non-empty output folder");
+  sub->callback([=] {
+    *result = guarded([=] {
+      opts->noise = !*no_noise;
+      require_empty_or_absent(*out, *overwrite);
+      SynthResult r = synth_scan(*opts, *out);
+      log_info("synth_done", "wrote synthetic scan",
+               {{"scan", r.scan_dir.string()}, {"annotations", r.annotations.string()},
+                {"truth", r.truth.string()}});
+      std::cout << r.scan_dir.string() << "\n";
+      return kExitOk;
+    });
+  });
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"skelseg: RGB-D scans of plush toys to rigged, skinned meshes"};
+  CLI::App app{"skelseg: RGB-D scans of plush toys to rigged, skinned meshes (Noh et al., SkelSeg)"};
   app.set_version_flag("--version", std::string("skelseg ") + SKELSEG_VERSION);
   app.require_subcommand(1);
-  CLI11_PARSE(app, argc, argv);
-  return skelseg::kExitOk;
+  GlobalOptions global;
+  app.add_option("--log-format", global.log_format, "human (default) or json (one object per line, on stderr)")
+      ->check(CLI::IsMember({"human", "json"}));
+  app.add_option("--log-level", global.log_level, "debug, info, warn or error")
+      ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  app.add_option("--threads", global.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.fallthrough();
+
+  int result = kExitOk;
+  std::unique_ptr<tbb::global_control> thread_limit;
+  app.parse_complete_callback([&] {
+    LogFormat format = LogFormat::kHuman;
+    LogLevel level = LogLevel::kInfo;
+    parse_log_format(global.log_format, &format);
+    parse_log_level(global.log_level, &level);
+    setup_logging(format, level);
+    if (global.threads > 0)
+      thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                           global.threads);
+  });
+  add_synth(app, &result);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message
+    return kExitBadInput;
+  }
+  return result;
 }

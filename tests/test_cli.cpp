@@ -1,0 +1,58 @@
+// The command line as farm scripts see it: help texts, exit codes, JSON log lines.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/testing.h"
+
+using namespace skelseg::testing;
+
+namespace {
+// The JSON log lines of a command's output (lines that start with '{').
+std::vector<nlohmann::json> json_lines(const std::string& output) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(output);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] == '{') out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+}  // namespace
+
+TEST(Cli, HelpForEverySubcommand) {
+  auto top = run_skelseg({"--help"});
+  EXPECT_EQ(top.exit_code, 0) << top.output;
+  for (const char* sub : {"synth", "fuse", "run"}) {
+    EXPECT_NE(top.output.find(sub), std::string::npos) << sub << " missing from --help";
+    auto r = run_skelseg({sub, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
+    EXPECT_NE(r.output.find("--"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(run_skelseg({}).exit_code, 2);
+  EXPECT_EQ(run_skelseg({"nonsense"}).exit_code, 2);
+  EXPECT_EQ(run_skelseg({"synth", "--out", "/tmp/x", "--toy", "fish"}).exit_code, 2);
+}
+
+TEST(Cli, SynthRefusesNonEmptyFolderAndLogsJson) {
+  ScratchDir dir("cli-synth");
+  write_text(dir / "scan" / "stale.txt", "x");
+  auto r = run_skelseg({"--log-format", "json", "synth", "--out", (dir / "scan").string(), "--cameras", "24",
+                        "--width", "64", "--height", "48"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  auto lines = json_lines(r.output);
+  ASSERT_EQ(lines.size(), 1u) << r.output;
+  EXPECT_EQ(lines[0]["event"], "bad_input");
+  EXPECT_EQ(lines[0]["level"], "error");
+  EXPECT_NE(lines[0]["msg"].get<std::string>().find("not empty"), std::string::npos);
+}
+
+TEST(Cli, SynthBadOptionNamesIt) {
+  ScratchDir dir("cli-synth-bad");
+  auto r = run_skelseg({"synth", "--out", (dir / "scan").string(), "--cameras", "5"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cameras"), std::string::npos) << r.output;
+}
