@@ -1,0 +1,247 @@
+#include "skelseg/pipeline/cache.h"
+
+#include <fcntl.h>
+#include <spdlog/spdlog.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "skelseg/core/digest.h"
+#include "skelseg/core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace skelseg {
+
+namespace {
+
+constexpr const char* kManifestFormat = "skelseg-cache-entry/1";
+constexpr const char* kIndexFormat = "skelseg-cache-index/1";
+
+// A file name for any string: [A-Za-z0-9_.-] kept, the rest %XX, with a prefix so
+// "." and ".." and "" cannot occur.
+std::string file_name_for(const std::string& prefix, const std::string& s) {
+  static const char* hex = "0123456789abcdef";
+  std::string out = prefix;
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '_' || c == '.' || c == '-') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
+std::string temp_name() {
+  static std::atomic<uint64_t> counter{0};
+  static const uint64_t seed = std::random_device{}();
+  char host[256] = "host";
+  if (gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "host");
+  host[sizeof host - 1] = 0;
+  std::mt19937_64 rng(seed ^ (counter.fetch_add(1) * 0x9e3779b97f4a7c15ULL) ^ static_cast<uint64_t>(getpid()));
+  std::ostringstream s;
+  s << file_name_for("", host) << "." << getpid() << "." << std::hex << rng();
+  return s.str();
+}
+
+bool fsync_directory(const fs::path& dir) {
+  int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return false;
+  bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  return ok;
+}
+
+// Reads a whole file; false when it cannot be opened or read.
+bool read_file(const fs::path& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) return false;
+  out = s.str();
+  return true;
+}
+
+}  // namespace
+
+std::string CacheKey::options_digest() const { return digest_of(options); }
+
+std::string CacheKey::hex() const {
+  Digest d;
+  d.text("skelseg-stage-key/1").text(stage).u64(static_cast<uint64_t>(stage_version)).text(options);
+  d.u64(inputs.size());
+  for (const auto& i : inputs) d.text(i);
+  d.text(item);
+  return d.hex();
+}
+
+nlohmann::json CacheKey::index_record() const {
+  return {{"format", kIndexFormat}, {"key", hex()},          {"stage", stage},
+          {"stage_version", stage_version}, {"options_digest", options_digest()},
+          {"inputs", inputs}, {"item", item}};
+}
+
+std::string explain_miss(const nlohmann::json& previous, const CacheKey& now) {
+  if (!previous.is_object() || previous.value("stage", "") != now.stage) return "new";
+  if (previous.value("key", "") == now.hex()) return "evicted";
+  if (previous.value("stage_version", -1) != now.stage_version) return "stage version changed";
+  if (previous.value("options_digest", "") != now.options_digest()) return "options changed";
+  return "input changed";
+}
+
+StageCache::StageCache(fs::path dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  if (!fs::exists(dir_, ec)) throw InputError(dir_.string(), "", "cache directory does not exist");
+  if (!fs::is_directory(dir_, ec)) throw InputError(dir_.string(), "", "cache path is not a directory");
+  for (const char* sub : {"objects", "index", "tmp"}) {
+    fs::create_directories(dir_ / sub, ec);
+    if (ec) {
+      throw InputError(dir_.string(), "", "cache directory cannot be written (" + ec.message() + ")");
+    }
+  }
+  // Probe: a cache that cannot take a file must fail now, not mid-run.
+  fs::path probe = dir_ / "tmp" / (temp_name() + ".probe");
+  int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    throw InputError(dir_.string(), "", std::string("cache directory cannot be written (") +
+                                            std::strerror(errno) + ")");
+  }
+  ::close(fd);
+  fs::remove(probe, ec);
+}
+
+fs::path StageCache::data_path(const std::string& key) const {
+  return dir_ / "objects" / key.substr(0, 2) / (key + ".data");
+}
+
+fs::path StageCache::manifest_path(const std::string& key) const {
+  return dir_ / "objects" / key.substr(0, 2) / (key + ".manifest.json");
+}
+
+fs::path StageCache::index_path(const std::string& scope, const std::string& node,
+                                const std::string& item) const {
+  fs::path p = dir_ / "index";
+  if (!scope.empty()) p /= file_name_for("scope-", scope);
+  return p / file_name_for("node-", node) / (item.empty() ? std::string("once.json")
+                                                          : file_name_for("item-", item) + ".json");
+}
+
+bool StageCache::write_atomically(const fs::path& target, const std::string& bytes) const {
+  std::error_code ec;
+  fs::create_directories(target.parent_path(), ec);
+  fs::path tmp = dir_ / "tmp" / temp_name();
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    spdlog::warn("cache: cannot create {}: {}", tmp.string(), std::strerror(errno));
+    return false;
+  }
+  const char* p = bytes.data();
+  size_t left = bytes.size();
+  bool ok = true;
+  while (left > 0) {
+    ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ok = false;
+      break;
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (ok && ::fsync(fd) != 0) ok = false;
+  int saved = errno;
+  if (::close(fd) != 0) ok = false;
+  if (ok && ::rename(tmp.c_str(), target.c_str()) != 0) {
+    ok = false;
+    saved = errno;
+  }
+  if (!ok) {
+    spdlog::warn("cache: cannot write {}: {}", target.string(), std::strerror(saved));
+    fs::remove(tmp, ec);
+    return false;
+  }
+  fsync_directory(target.parent_path());
+  return true;
+}
+
+bool StageCache::store(const std::string& key, const CacheEntry& entry) const {
+  nlohmann::json manifest = {{"format", kManifestFormat},
+                             {"key", key},
+                             {"type", entry.type},
+                             {"stage", entry.stage},
+                             {"item", entry.item},
+                             {"data_size", entry.data.size()},
+                             {"data_digest", digest_of(entry.data)},
+                             {"output_digest", entry.output_digest},
+                             {"counts", entry.counts}};
+  if (!write_atomically(data_path(key), entry.data)) return false;
+  return write_atomically(manifest_path(key), manifest.dump(1) + "\n");
+}
+
+CacheLookup StageCache::load(const std::string& key) const {
+  CacheLookup out;
+  auto corrupt = [&](const std::string& why) {
+    out.status = CacheLookup::Status::corrupt;
+    out.problem = why;
+    return out;
+  };
+  std::error_code ec;
+  fs::path mpath = manifest_path(key), dpath = data_path(key);
+  std::string text;
+  if (!read_file(mpath, text)) {
+    if (fs::exists(dpath, ec)) return corrupt("manifest missing");
+    out.status = CacheLookup::Status::absent;
+    return out;
+  }
+  nlohmann::json m = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  auto str = [&](const char* k) { return m.contains(k) && m[k].is_string(); };
+  if (!m.is_object() || !str("format") || m["format"] != kManifestFormat || !str("key") || !str("type") ||
+      !str("data_digest") || !str("output_digest") || !m.contains("data_size") ||
+      !m["data_size"].is_number_unsigned() || !m.contains("counts") || !m["counts"].is_object()) {
+    return corrupt("manifest unparsable");
+  }
+  if (m["key"] != key) return corrupt("manifest names another key");
+  if (!read_file(dpath, out.entry.data)) return corrupt("data missing");
+  if (out.entry.data.size() != m["data_size"].get<uint64_t>()) {
+    return corrupt("data size " + std::to_string(out.entry.data.size()) + " != manifest's " +
+                   std::to_string(m["data_size"].get<uint64_t>()));
+  }
+  if (digest_of(out.entry.data) != m["data_digest"].get<std::string>()) return corrupt("data digest mismatch");
+  out.entry.type = m["type"];
+  out.entry.output_digest = m["output_digest"];
+  out.entry.counts = m["counts"];
+  out.entry.stage = m.value("stage", "");
+  out.entry.item = m.value("item", "");
+  out.status = CacheLookup::Status::hit;
+  return out;
+}
+
+nlohmann::json StageCache::previous(const std::string& scope, const std::string& node,
+                                    const std::string& item) const {
+  std::string text;
+  if (!read_file(index_path(scope, node, item), text)) return nullptr;
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (!j.is_object() || j.value("format", "") != kIndexFormat) return nullptr;
+  return j;
+}
+
+void StageCache::remember(const std::string& scope, const std::string& node, const std::string& item,
+                          const CacheKey& key) const {
+  nlohmann::json record = key.index_record();
+  nlohmann::json old = previous(scope, node, item);
+  if (old == record) return;
+  write_atomically(index_path(scope, node, item), record.dump(1) + "\n");
+}
+
+}  // namespace skelseg

@@ -1,0 +1,265 @@
+#include "skelseg/pipeline/run_pipeline.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <mutex>
+
+namespace skelseg {
+
+namespace {
+
+std::string where(const std::string& id, const std::string& item) {
+  return "stage '" + id + "'" + (item.empty() ? std::string() : ", item '" + item + "'");
+}
+
+// Rethrows the exception in flight with the stage (and item) named; InputError stays one.
+[[noreturn]] void rethrow_in_stage(const std::string& id, const std::string& item) {
+  try {
+    throw;
+  } catch (const InputError& e) {
+    throw InputError(e.file(), e.field(), e.message() + " (in " + where(id, item) + ")");
+  } catch (const std::exception& e) {
+    throw InternalError(where(id, item) + " failed: " + e.what());
+  } catch (...) {
+    throw InternalError(where(id, item) + " failed with an unknown exception");
+  }
+}
+
+void check_result(const StageResult& result, const Stage& stage, const std::string& id,
+                  const std::string& item) {
+  if (!result.output) throw InternalError(where(id, item) + " returned no output");
+  if (result.output->type() != stage.output_type) {
+    throw InternalError(where(id, item) + " returned type '" + result.output->type() + "', declared '" +
+                        stage.output_type + "'");
+  }
+  if (!result.counts.is_object()) throw InternalError(where(id, item) + ": counts are not a JSON object");
+  for (auto it = result.counts.begin(); it != result.counts.end(); ++it) {
+    if (!it->is_number()) {
+      throw InternalError(where(id, item) + ": count '" + it.key() + "' is not a number");
+    }
+  }
+}
+
+class Runner {
+ public:
+  Runner(const Pipeline& pipeline, const ArtifactMap& sources, const StageOptions& options,
+         const RunSettings& settings)
+      : pipeline_(pipeline), options_(options), settings_(settings), nodes_(pipeline.nodes.size()) {
+    for (const auto& [id, type] : pipeline.sources) {
+      auto it = sources.find(id);
+      if (it == sources.end() || !it->second) throw InternalError("pipeline source '" + id + "' was not given");
+      if (it->second->type() != type) {
+        throw InternalError("pipeline source '" + id + "' has type '" + it->second->type() + "', expected '" +
+                            type + "'");
+      }
+      sources_[id] = it->second;
+    }
+    std::map<std::string, size_t> index_of;
+    for (size_t i = 0; i < pipeline.nodes.size(); ++i) index_of[pipeline.nodes[i].id] = i;
+    for (size_t i = 0; i < pipeline.nodes.size(); ++i) {
+      for (const auto& in : pipeline.nodes[i].inputs) {
+        auto p = index_of.find(in);
+        if (p == index_of.end()) continue;
+        nodes_[i].pending.fetch_add(1);
+        nodes_[p->second].consumers.push_back(i);
+      }
+    }
+  }
+
+  PipelineResult run() {
+    tbb::task_arena arena(settings_.threads > 0 ? settings_.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      for (size_t i = 0; i < nodes_.size(); ++i)
+        if (nodes_[i].pending.load() == 0) launch(i);
+      group_.wait();
+    });
+    if (error_) std::rethrow_exception(error_);
+    PipelineResult result;
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      result.outputs[pipeline_.nodes[i].id] = nodes_[i].output;
+      for (auto& r : nodes_[i].records) result.records.push_back(std::move(r));
+    }
+    return result;
+  }
+
+ private:
+  struct NodeState {
+    std::atomic<int> pending{0};
+    std::vector<size_t> consumers;
+    ArtifactPtr output;
+    std::vector<StageRecord> records;
+  };
+
+  void launch(size_t i) {
+    group_.run([this, i] {
+      if (cancelled_.load()) return;
+      try {
+        execute(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex_);
+        if (!error_) error_ = std::current_exception();
+        cancelled_.store(true);
+        return;
+      }
+      for (size_t c : nodes_[i].consumers)
+        if (nodes_[c].pending.fetch_sub(1) == 1) launch(c);
+    });
+  }
+
+  void execute(size_t i) {
+    const PipelineNode& node = pipeline_.nodes[i];
+    const Stage& stage = *node.stage;
+    std::vector<ArtifactPtr> artifacts;
+    for (const auto& id : node.inputs) {
+      auto s = sources_.find(id);
+      if (s != sources_.end()) {
+        artifacts.push_back(s->second);
+      } else {
+        for (size_t k = 0; k < pipeline_.nodes.size(); ++k)
+          if (pipeline_.nodes[k].id == id) artifacts.push_back(nodes_[k].output);
+      }
+    }
+    StageInputs inputs(stage.inputs, std::move(artifacts));
+    const nlohmann::json& options = options_for(options_, stage);
+    NodeState& state = nodes_[i];
+
+    if (stage.for_each.empty()) {
+      state.records.resize(1);
+      state.output = run_one(node, inputs, options, "", state.records[0]);
+      return;
+    }
+    std::vector<std::string> items;
+    try {
+      items = stage.items(inputs, options);
+    } catch (...) {
+      rethrow_in_stage(node.id, "");
+    }
+    std::vector<ArtifactPtr> outputs(items.size());
+    state.records.resize(items.size());
+    tbb::parallel_for(size_t(0), items.size(), [&](size_t k) {
+      if (cancelled_.load()) throw InternalError(where(node.id, items[k]) + " was cancelled");
+      outputs[k] = run_one(node, inputs, options, items[k], state.records[k]);
+    });
+    CollectionArtifact::Items collected;
+    for (size_t k = 0; k < items.size(); ++k) collected.emplace_back(items[k], outputs[k]);
+    try {
+      state.output = std::make_shared<const CollectionArtifact>(stage.output_type, std::move(collected));
+    } catch (...) {
+      rethrow_in_stage(node.id, "");  // e.g. duplicate item names
+    }
+  }
+
+  void emit(StageEvent::Kind kind, const std::string& id, const std::string& item, const StageRecord* r) {
+    if (!settings_.on_event) return;
+    std::lock_guard<std::mutex> lock(event_mutex_);
+    settings_.on_event(StageEvent{kind, id, item, r});
+  }
+
+  ArtifactPtr run_one(const PipelineNode& node, const StageInputs& inputs, const nlohmann::json& options,
+                      const std::string& item, StageRecord& record) {
+    const Stage& stage = *node.stage;
+    record.name = node.id;
+    record.item = item;
+    emit(StageEvent::Kind::started, node.id, item, nullptr);
+    auto t0 = std::chrono::steady_clock::now();
+    auto seconds = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    const StageCache* cache = settings_.cache;
+
+    CacheKey key;
+    std::string key_hex;
+    if (cache) {
+      key.stage = stage.name;
+      key.stage_version = stage.version;
+      key.options = options.dump();
+      key.item = item;
+      for (size_t k = 0; k < inputs.size(); ++k) {
+        key.inputs.push_back(item.empty() ? inputs[k].digest() : inputs[k].digest_for(item));
+      }
+      key_hex = key.hex();
+      record.key = key_hex;
+      CacheLookup found = cache->load(key_hex);
+      if (found.status == CacheLookup::Status::hit) {
+        ArtifactPtr artifact;
+        try {
+          if (found.entry.type != stage.output_type) {
+            throw InternalError("entry holds type '" + found.entry.type + "'");
+          }
+          artifact = node.deserialize(found.entry.data, found.entry.output_digest);
+        } catch (const std::exception& e) {
+          found.status = CacheLookup::Status::corrupt;
+          found.problem = std::string("cannot be read back: ") + e.what();
+        }
+        if (artifact) {
+          cache->remember(settings_.cache_scope, node.id, item, key);
+          record.hit = true;
+          record.counts = found.entry.counts;
+          record.output_digest = artifact->digest();
+          record.wall_s = seconds();
+          emit(StageEvent::Kind::finished, node.id, item, &record);
+          return artifact;
+        }
+      }
+      if (found.status == CacheLookup::Status::corrupt) {
+        spdlog::warn("cache entry {} of {} is corrupt ({}); recomputing", key_hex, where(node.id, item),
+                     found.problem);
+        record.why = "corrupt";
+      } else {
+        record.why = explain_miss(cache->previous(settings_.cache_scope, node.id, item), key);
+      }
+    } else {
+      record.why = "no cache";
+    }
+
+    StageResult result;
+    try {
+      StageContext context(node.id, item, &cancelled_);
+      result = stage.run(inputs, options, item, context);
+    } catch (...) {
+      rethrow_in_stage(node.id, item);
+    }
+    check_result(result, stage, node.id, item);
+    if (cache) {
+      CacheEntry entry;
+      entry.data = result.output->serialize();
+      entry.output_digest = result.output->digest_with(entry.data);
+      entry.type = stage.output_type;
+      entry.counts = result.counts;
+      entry.stage = stage.name;
+      entry.item = item;
+      cache->store(key_hex, entry);
+      cache->remember(settings_.cache_scope, node.id, item, key);
+      record.output_digest = entry.output_digest;
+    }
+    record.counts = result.counts;
+    record.wall_s = seconds();
+    emit(StageEvent::Kind::finished, node.id, item, &record);
+    return result.output;
+  }
+
+  const Pipeline& pipeline_;
+  const StageOptions& options_;
+  const RunSettings& settings_;
+  ArtifactMap sources_;
+  std::vector<NodeState> nodes_;
+  tbb::task_group group_;
+  std::atomic<bool> cancelled_{false};
+  std::mutex error_mutex_, event_mutex_;
+  std::exception_ptr error_;
+};
+
+}  // namespace
+
+PipelineResult run_pipeline(const Pipeline& pipeline, const ArtifactMap& sources,
+                            const StageOptions& options, const RunSettings& settings) {
+  return Runner(pipeline, sources, options, settings).run();
+}
+
+}  // namespace skelseg

@@ -1,0 +1,95 @@
+// A stage: a pure function from typed input artifacts and its own options to one
+// output artifact, plus counts for the report. Stages know nothing of files, caches,
+// other stages' threads or logging sinks; the runner (run_pipeline.h) wires them.
+//
+// A stage declares:
+//   name             registry name, e.g. "fuse_tsdf"
+//   version          bump when the output for the same inputs and options changes
+//   options_section  its section in the config JSON (e.g. "fusion"); "" = no options
+//   default_options  a JSON object of every key it reads with its default; the config
+//                    may override these keys only (anything else is an InputError)
+//   inputs           ordered, named, typed inputs (type = an artifact type name)
+//   output_type      the artifact type it returns (for a fan-out stage: per item)
+//   for_each         "" for a stage that runs once; else the kind of item it runs per
+//                    (e.g. "bone"), with `items` listing the items for given inputs
+//   run              (inputs, options, item, context) -> {output, counts}; item is ""
+//                    for a stage that runs once.
+//
+// Fan-out contract: run(..., item, ...) may read only the part of each input that the
+// input's digest_for(item) covers: the per-item cache key is built from those digests.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "skelseg/pipeline/artifact.h"
+
+namespace skelseg {
+
+struct StageInputSpec {
+  std::string name;  // for messages and StageInputs lookups, e.g. "solid"
+  std::string type;  // artifact type, e.g. "solid_volume" or collection_type("bone_distance")
+};
+
+// The artifacts a stage receives, in declaration order, also reachable by input name.
+class StageInputs {
+ public:
+  StageInputs(std::vector<StageInputSpec> specs, std::vector<ArtifactPtr> artifacts);
+  size_t size() const { return artifacts_.size(); }
+  const Artifact& operator[](size_t index) const;
+  const Artifact& at(const std::string& name) const;  // InternalError for an undeclared name
+  const ArtifactPtr& ptr(size_t index) const;
+  const ArtifactPtr& ptr(const std::string& name) const;
+  template <class T>
+  const T& value(const std::string& name) const {
+    return value_of<T>(at(name));
+  }
+  const CollectionArtifact& collection(const std::string& name) const;
+
+ private:
+  std::vector<StageInputSpec> specs_;
+  std::vector<ArtifactPtr> artifacts_;
+};
+
+struct StageResult {
+  ArtifactPtr output;
+  nlohmann::json counts = nlohmann::json::object();  // {"frames": 36, ...}: numbers only
+};
+
+// What a running stage may know about its run.
+class StageContext {
+ public:
+  StageContext(std::string stage_id, std::string item, const std::atomic<bool>* cancelled)
+      : stage_id_(std::move(stage_id)), item_(std::move(item)), cancelled_(cancelled) {}
+  const std::string& stage_id() const { return stage_id_; }  // the pipeline's id, e.g. "fuse"
+  const std::string& item() const { return item_; }
+  // True once another stage failed; long stages may poll it and return early (by throwing).
+  bool cancelled() const { return cancelled_ && cancelled_->load(); }
+
+ private:
+  std::string stage_id_;
+  std::string item_;
+  const std::atomic<bool>* cancelled_;
+};
+
+struct Stage {
+  using ItemsFunction =
+      std::function<std::vector<std::string>(const StageInputs& inputs, const nlohmann::json& options)>;
+  using RunFunction = std::function<StageResult(const StageInputs& inputs, const nlohmann::json& options,
+                                                const std::string& item, const StageContext& context)>;
+
+  std::string name;
+  int version = 1;
+  std::string options_section;
+  nlohmann::json default_options = nlohmann::json::object();
+  std::vector<StageInputSpec> inputs;
+  std::string output_type;
+  std::string for_each;
+  ItemsFunction items;
+  RunFunction run;
+};
+
+}  // namespace skelseg
