@@ -1,7 +1,9 @@
 #include "skelseg/pipeline/run_pipeline.h"
 
 #include <spdlog/spdlog.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
@@ -31,13 +33,14 @@ std::string where(const std::string& id, const std::string& item) {
   }
 }
 
-void check_result(const StageResult& result, const Stage& stage, const std::string& id,
+void check_result(StageResult& result, const Stage& stage, const std::string& id,
                   const std::string& item) {
   if (!result.output) throw InternalError(where(id, item) + " returned no output");
   if (result.output->type() != stage.output_type) {
     throw InternalError(where(id, item) + " returned type '" + result.output->type() + "', declared '" +
                         stage.output_type + "'");
   }
+  if (result.counts.is_null()) result.counts = nlohmann::json::object();  // `{}` in StageResult{a, {}}
   if (!result.counts.is_object()) throw InternalError(where(id, item) + ": counts are not a JSON object");
   for (auto it = result.counts.begin(); it != result.counts.end(); ++it) {
     if (!it->is_number()) {
@@ -142,10 +145,16 @@ class Runner {
     }
     std::vector<ArtifactPtr> outputs(items.size());
     state.records.resize(items.size());
-    tbb::parallel_for(size_t(0), items.size(), [&](size_t k) {
-      if (cancelled_.load()) throw InternalError(where(node.id, items[k]) + " was cancelled");
-      outputs[k] = run_one(node, inputs, options, items[k], state.records[k]);
-    });
+    // One task per item: items are heavy (a bone's fast marching), never batch them.
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, items.size(), 1),
+        [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t k = range.begin(); k != range.end(); ++k) {
+            if (cancelled_.load()) throw InternalError(where(node.id, items[k]) + " was cancelled");
+            outputs[k] = run_one(node, inputs, options, items[k], state.records[k]);
+          }
+        },
+        tbb::simple_partitioner());
     CollectionArtifact::Items collected;
     for (size_t k = 0; k < items.size(); ++k) collected.emplace_back(items[k], outputs[k]);
     try {

@@ -56,7 +56,7 @@ class StageInputs {
 
 struct StageResult {
   ArtifactPtr output;
-  nlohmann::json counts = nlohmann::json::object();  // {"frames": 36, ...}: numbers only
+  nlohmann::json counts = nlohmann::json::object();  // {"frames": 36, ...}: numbers only (null = none)
 };
 
 // What a running stage may know about its run.
