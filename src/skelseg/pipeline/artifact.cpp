@@ -7,6 +7,7 @@ Artifact::Artifact(std::string type, std::string digest)
 
 const std::string& Artifact::digest() const {
   std::call_once(digest_once_, [this] {
+    if (digest_.empty()) digest_ = compute_digest();
     if (digest_.empty()) digest_ = digest_of(serialize());
   });
   return digest_;
@@ -14,6 +15,7 @@ const std::string& Artifact::digest() const {
 
 const std::string& Artifact::digest_with(const std::string& serialized) const {
   std::call_once(digest_once_, [&] {
+    if (digest_.empty()) digest_ = compute_digest();
     if (digest_.empty()) digest_ = digest_of(serialized);
   });
   return digest_;
@@ -25,20 +27,17 @@ std::string collection_type(const std::string& element_type) {
   return "collection<" + element_type + ">";
 }
 
-std::string CollectionArtifact::digest_of_items(const std::string& element_type, const Items& items) {
+std::string CollectionArtifact::compute_digest() const {
   Digest d;
-  d.text("skelseg-collection/1").text(element_type).u64(items.size());
-  for (const auto& [name, artifact] : items) {
-    if (!artifact) throw InternalError("collection item '" + name + "' has no artifact");
-    d.text(name).text(artifact->digest());
-  }
+  d.text("skelseg-collection/1").text(element_type_).u64(names_.size());
+  for (const auto& name : names_) d.text(name).text(by_name_.at(name)->digest());
   return d.hex();
 }
 
 CollectionArtifact::CollectionArtifact(const std::string& element_type, Items items)
-    : Artifact(collection_type(element_type), digest_of_items(element_type, items)),
-      element_type_(element_type) {
+    : Artifact(collection_type(element_type)), element_type_(element_type) {
   for (auto& [name, artifact] : items) {
+    if (!artifact) throw InternalError("collection item '" + name + "' has no artifact");
     if (artifact->type() != element_type) {
       throw InternalError("collection of '" + element_type + "': item '" + name + "' has type '" +
                           artifact->type() + "'");

@@ -2,9 +2,9 @@
 //
 // An artifact has a type name ("tsdf_volume", "skeleton", ...), serializes itself to
 // bytes (for the on-disk cache) and carries a content digest (XXH3-128, 32 hex chars).
-// The digest is computed ONCE per artifact and reused by every consumer's cache key:
-// either supplied by the producer (when it can be computed more cheaply than hashing
-// the serialized bytes) or taken from the serialized bytes on first use.
+// The digest is computed ONCE per artifact, on first use, and reused by every consumer's
+// cache key: from compute_digest() when the type has a cheaper way than hashing its
+// serialized bytes, else XXH3-128 of serialize(). Without a cache nothing is hashed.
 //
 // Fan-out consumers key on digest_for(item): the digest of only that item's slice of
 // the artifact (e.g. a skeleton's digest for one bone covers only the bone's two
@@ -37,7 +37,8 @@ class Artifact {
   const std::string& type() const { return type_; }
   // The bytes stored in the cache; the registered deserializer of type() reads them back.
   virtual std::string serialize() const = 0;
-  // Content digest: the producer's, or XXH3-128 of serialize(), computed once.
+  // Content digest: given at construction, or compute_digest(), or XXH3-128 of
+  // serialize(); computed once.
   const std::string& digest() const;
   // Same, but when the digest is not known yet it is taken from `serialized`, which must
   // be this artifact's serialize() output (the runner serializes once for cache and digest).
@@ -46,8 +47,10 @@ class Artifact {
   virtual std::string digest_for(const std::string& item) const;
 
  protected:
-  // `digest` empty: computed from serialize() when first asked for.
+  // `digest` empty: computed when first asked for.
   explicit Artifact(std::string type, std::string digest = {});
+  // A cheaper content digest than hashing serialize(); "" (the default) = hash the bytes.
+  virtual std::string compute_digest() const { return {}; }
 
  private:
   std::string type_;
@@ -105,7 +108,7 @@ class ValueArtifact final : public Artifact {
  public:
   using Traits = ArtifactTraits<T>;
   // The digest comes from Traits::digest when provided, else from the serialized bytes.
-  explicit ValueArtifact(T value) : Artifact(Traits::type, cheap_digest(value)), value_(std::move(value)) {}
+  explicit ValueArtifact(T value) : Artifact(Traits::type), value_(std::move(value)) {}
   // A value whose digest is already known (read back from the cache).
   ValueArtifact(T value, std::string digest)
       : Artifact(Traits::type, std::move(digest)), value_(std::move(value)) {}
@@ -121,11 +124,10 @@ class ValueArtifact final : public Artifact {
   }
 
  private:
-  static std::string cheap_digest(const T& value) {
+  std::string compute_digest() const override {
     if constexpr (detail::has_cheap_digest<Traits, T>::value) {
-      return Traits::digest(value);
+      return Traits::digest(value_);
     } else {
-      (void)value;
       return {};
     }
   }
@@ -179,7 +181,7 @@ class CollectionArtifact final : public Artifact {
   std::string digest_for(const std::string& item) const override;
 
  private:
-  static std::string digest_of_items(const std::string& element_type, const Items& items);
+  std::string compute_digest() const override;  // from the item names and digests
   std::string element_type_;
   std::vector<std::string> names_;
   std::map<std::string, ArtifactPtr> by_name_;
