@@ -227,3 +227,61 @@ TEST(PipelineRunner, ReportsProgressForEveryRun) {
   EXPECT_LT(pos(finished, "c"), pos(finished, "d"));
   EXPECT_LT(pos(finished, "b"), pos(finished, "d"));
 }
+
+TEST(PipelineRunner, AFailingItemNamesTheItemAndKeepsTheInputErrorType) {
+  StageRegistry r;
+  toys::register_toys(r);
+  Stage picky;
+  picky.name = "picky";
+  picky.inputs = {{"list", "number_list"}};
+  picky.output_type = "number";
+  picky.for_each = "entry";
+  picky.items = [](const StageInputs& in, const json&) {
+    std::vector<std::string> items;
+    for (const auto& [k, v] : in.value<toys::NumberList>("list").entries) items.push_back(k);
+    return items;
+  };
+  picky.run = [](const StageInputs& in, const json&, const std::string& item, const StageContext&) {
+    double v = in.value<toys::NumberList>("list").entries.at(item);
+    if (v < 0) throw InputError("annotations.json", "/nodes/" + item + "/radius", "expected a positive number");
+    return StageResult{toys::number(v), {}};
+  };
+  r.add(picky);
+  Pipeline p = parse_pipeline(
+      json::parse(R"({"pipeline": "t", "stages": [{"id": "pk", "stage": "picky", "inputs": ["list"]}]})"), "p.json", r,
+      kSources);
+  ArtifactMap sources = toy_sources();
+  std::map<std::string, double> list;
+  for (int i = 0; i < 20; ++i) list["n" + std::to_string(i)] = i == 13 ? -1 : i;
+  sources["list"] = toys::number_list(list);
+  try {
+    run_pipeline(p, sources, {});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "annotations.json:/nodes/n13/radius: expected a positive number (in stage 'pk', item 'n13')");
+  }
+}
+
+TEST(PipelineRunner, EveryStageRunsExactlyOnce) {
+  StageRegistry r;
+  toys::register_toys(r);
+  // Many roots, all sorted before their consumers: early roots finish (and launch their
+  // consumers) while later roots are still being launched.
+  json stages = json::array();
+  for (int i = 0; i < 200; ++i) stages.push_back({{"id", "s" + std::to_string(i)}, {"stage", "square"}, {"inputs", {"one"}}});
+  for (int i = 0; i < 200; ++i) {
+    stages.push_back({{"id", "t" + std::to_string(i)}, {"stage", "add"}, {"inputs", {"s" + std::to_string(i), "two"}}});
+  }
+  Pipeline p = parse_pipeline(json{{"pipeline", "wide"}, {"stages", stages}}, "p.json", r, kSources);
+  RunSettings settings;
+  settings.threads = 2;
+  for (int round = 0; round < 20; ++round) {
+    toys::reset_calls();
+    PipelineResult res = run_pipeline(p, toy_sources(), {}, settings);
+    ASSERT_EQ(toys::calls("square"), 200);
+    ASSERT_EQ(toys::calls("add"), 200);
+    ASSERT_EQ(res.records.size(), 400u);
+    EXPECT_EQ(toys::value(res.outputs.at("t199")), 7);
+  }
+}

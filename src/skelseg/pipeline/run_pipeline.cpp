@@ -77,9 +77,13 @@ class Runner {
 
   PipelineResult run() {
     tbb::task_arena arena(settings_.threads > 0 ? settings_.threads : tbb::task_arena::automatic);
+    // Roots are collected before any runs: a finished root may already have launched
+    // a consumer whose count reached zero, which must not be launched twice.
+    std::vector<size_t> roots;
+    for (size_t i = 0; i < nodes_.size(); ++i)
+      if (nodes_[i].pending.load() == 0) roots.push_back(i);
     arena.execute([&] {
-      for (size_t i = 0; i < nodes_.size(); ++i)
-        if (nodes_[i].pending.load() == 0) launch(i);
+      for (size_t i : roots) launch(i);
       group_.wait();
     });
     if (error_) std::rethrow_exception(error_);
