@@ -40,13 +40,16 @@ struct VolumeGrid {
 // The result of fusion. tsdf is the truncated signed distance in metres, positive
 // in front of the observed surface, clamped to [-truncation, +truncation];
 // weight is the accumulated integration weight (0 = never observed, and then
-// tsdf = +truncation); color is RGB, 3 bytes per voxel (0 where never coloured).
+// tsdf = +truncation); color is RGB, 3 bytes per voxel (0 where never coloured);
+// color_weight is the weight of the colour's own running average (0 = never coloured),
+// kept apart from weight because only observations near the surface carry its colour.
 struct TsdfVolume {
   VolumeGrid grid;
   float truncation = 0.0f;      // m
   std::vector<float> tsdf;      // grid.count()
   std::vector<float> weight;    // grid.count()
   std::vector<uint8_t> color;   // 3 * grid.count(), RGB
+  std::vector<float> color_weight;  // grid.count()
 
   void allocate(const VolumeGrid& g, float trunc) {
     grid = g;
@@ -54,6 +57,7 @@ struct TsdfVolume {
     tsdf.assign(g.count(), trunc);
     weight.assign(g.count(), 0.0f);
     color.assign(3 * g.count(), 0);
+    color_weight.assign(g.count(), 0.0f);
   }
 };
 

@@ -25,6 +25,9 @@ void FuseOptions::check() const {
   if (!(min_depth >= 0) || !(max_depth > min_depth) || !std::isfinite(max_depth))
     bad("max_depth", "expected 0 <= min_depth < max_depth, got " + std::to_string(min_depth) +
                          " and " + std::to_string(max_depth));
+  if (color_silhouette_margin > 64)
+    bad("color_silhouette_margin", "expected -1 (off) or 0..64 pixels, got " +
+                                       std::to_string(color_silhouette_margin));
   if (grain < 0) bad("grain", "expected 0 (auto) or a positive number, got " + std::to_string(grain));
 }
 
@@ -118,6 +121,44 @@ CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
   return c;
 }
 
+// 1 where a depth silhouette (a valid pixel with a 4-neighbour that is invalid or more than
+// `jump` away) lies within `margin` pixels (Chebyshev), else 0. Colour seen near a
+// silhouette often belongs to the background (the colour camera sits elsewhere, pixels
+// straddle the edge), so such observations do not colour voxels.
+std::vector<uint8_t> silhouette_mask(const CleanDepth& c, float jump, int margin) {
+  const int w = c.width, h = c.height;
+  std::vector<uint8_t> edge(size_t(w) * h, 0), rows(size_t(w) * h, 0), mask(size_t(w) * h, 0);
+  auto far = [&](float a, float b) { return !(std::abs(a - b) <= jump); };  // true for -inf
+  tbb::parallel_for(0, h, [&](int y) {
+    const float* d = &c.depth[size_t(y) * w];
+    uint8_t* e = &edge[size_t(y) * w];
+    for (int x = 0; x < w; ++x) {
+      if (d[x] == kNoDepth) continue;
+      e[x] = (x > 0 && far(d[x], d[x - 1])) || (x + 1 < w && far(d[x], d[x + 1])) ||
+             (y > 0 && far(d[x], d[x - w])) || (y + 1 < h && far(d[x], d[x + w]));
+    }
+  });
+  tbb::parallel_for(0, h, [&](int y) {  // dilate along x
+    const uint8_t* e = &edge[size_t(y) * w];
+    uint8_t* r = &rows[size_t(y) * w];
+    int last_edge = -1 - 2 * margin;  // x of the latest edge at or before x + margin
+    for (int x = 0; x < std::min(w, margin); ++x)
+      if (e[x]) last_edge = x;
+    for (int x = 0; x < w; ++x) {
+      if (x + margin < w && e[x + margin]) last_edge = x + margin;
+      r[x] = last_edge >= x - margin;
+    }
+  });
+  tbb::parallel_for(0, h, [&](int y) {  // dilate along y
+    uint8_t* m = &mask[size_t(y) * w];
+    for (int yy = std::max(0, y - margin); yy <= std::min(h - 1, y + margin); ++yy) {
+      const uint8_t* r = &rows[size_t(yy) * w];
+      for (int x = 0; x < w; ++x) m[x] |= r[x];
+    }
+  });
+  return mask;
+}
+
 void check_image(const cv::Mat& image, int type, const Intrinsics& in, const char* field,
                  const char* type_name) {
   if (image.type() != type)
@@ -141,11 +182,16 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
   if (use_color) check_image(color_rgb, CV_8UC3, color_intrinsics, "color", "CV_8UC3 RGB");
   const VolumeGrid& grid = volume.grid;
   if (volume.tsdf.size() != grid.count() || volume.weight.size() != grid.count() ||
-      volume.color.size() != 3 * grid.count())
+      volume.color.size() != 3 * grid.count() || volume.color_weight.size() != grid.count())
     throw InternalError("integrate_frame: volume is not allocated for its grid");
 
   const CleanDepth depth = clean_depth(depth_m, options);
   if (depth.max_valid == kNoDepth) return;  // nothing observed in this frame
+  const std::vector<uint8_t> near_silhouette =
+      use_color && options.color_silhouette_margin >= 0
+          ? silhouette_mask(depth, volume.truncation, options.color_silhouette_margin)
+          : std::vector<uint8_t>();
+  const uint8_t* no_color = near_silhouette.empty() ? nullptr : near_silhouette.data();
 
   const VoxelToCamera to_camera(grid, camera_to_world.inverse());
   const VoxelToCamera to_color(grid, depth_to_color * camera_to_world.inverse());
@@ -174,6 +220,7 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
   float* tsdf = volume.tsdf.data();
   float* weight = volume.weight.data();
   uint8_t* color = volume.color.data();
+  float* color_weight = volume.color_weight.data();
   const uint8_t* color_pixels = use_color ? color_rgb.ptr<uint8_t>(0) : nullptr;
   const size_t color_step = use_color ? color_rgb.step[0] : 0;
 
@@ -237,7 +284,10 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
           const float observed = float(std::min(sdf, trunc));
           tsdf[v] = (tsdf[v] * w + observed) / w_new;
           weight[v] = std::min(w_new, max_weight);
-          if (!use_color) continue;
+          // Only an observation near the surface sees this voxel's colour: in free space
+          // the pixel shows a surface farther than truncation (at a silhouette, the floor).
+          if (!use_color || !(sdf < trunc)) continue;
+          if (no_color && no_color[size_t(y) * depth.width + x]) continue;
           if (!registered) {
             const Eigen::Vector3d q = color_row + double(i) * to_color.di;
             if (color_pinhole ? !color_cam.pixel(q, &x, &y)
@@ -246,8 +296,10 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
           }
           const uint8_t* rgb = color_pixels + size_t(y) * color_step + size_t(x) * 3;
           uint8_t* out = color + 3 * v;
+          const float cw = color_weight[v], cw_new = cw + 1.0f;
           for (int c = 0; c < 3; ++c)
-            out[c] = uint8_t((float(out[c]) * w + float(rgb[c])) / w_new + 0.5f);
+            out[c] = uint8_t((float(out[c]) * cw + float(rgb[c])) / cw_new + 0.5f);
+          color_weight[v] = std::min(cw_new, max_weight);
         }
       }
     }

@@ -12,9 +12,14 @@
 //      sdf = d - z >= -truncation (z = the centre's depth in the camera), the observation
 //      min(sdf, truncation) is averaged into tsdf with weight 1 per frame:
 //        tsdf' = (tsdf * w + obs) / (w + 1),  w' = min(w + 1, max_weight);
-//      colour (where the centre projects into the colour image) likewise:
-//        rgb' = round((rgb * w + rgb_obs) / (w + 1)), using the same prior weight w.
-//      Voxels never observed keep tsdf = +truncation, weight 0, colour 0.
+//      Colour, from observations near the surface only (|sdf| < truncation: in free space
+//      the pixel shows a surface farther away, e.g. the floor behind a silhouette), away
+//      from depth silhouettes (see color_silhouette_margin), and where
+//      the centre projects into the colour image, is averaged with its own weight cw:
+//        rgb' = round((rgb * cw + rgb_obs) / (cw + 1)),  cw' = min(cw + 1, max_weight).
+//      Voxels never observed keep tsdf = +truncation, weight 0, colour 0, colour weight 0.
+//      Colour is stored as bytes, so once cw is large an observation that differs from the
+//      average by less than (cw + 1) / 2 levels no longer moves it (a known limit).
 //
 // Threading: TBB parallel_for over 8^3 voxel blocks. Each voxel is written by exactly one
 // task and its maths do not depend on the partition, so the result is bit-identical for
@@ -53,6 +58,11 @@ struct FuseOptions {
   double max_depth = 4.0;
   // Average colour from color_rgb into the volume (when the image is not empty).
   bool integrate_color = true;
+  // Colour is not taken from depth pixels within this many pixels (Chebyshev) of a depth
+  // silhouette (a 4-neighbour invalid or more than truncation away): there pixels straddle
+  // the edge, and a colour camera beside the depth camera sees past the object onto the
+  // background. 2 pixels covers a few centimetres of baseline at half a metre; -1 = off.
+  int color_silhouette_margin = 2;
   // TBB grain size in 8^3 blocks; 0 = let TBB choose (auto_partitioner). Like the
   // grain-size knob of OpenVDB's tools: it never changes the result, only scheduling.
   int grain = 0;
