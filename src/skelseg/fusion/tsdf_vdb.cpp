@@ -130,6 +130,10 @@ T require_meta(const openvdb::GridBase& grid, const std::string& key, const std:
 
 openvdb::GridPtrVec tsdf_to_vdb(const TsdfVolume& volume) {
   ensure_openvdb();
+  const size_t n = volume.grid.count();
+  if (volume.tsdf.size() != n || volume.weight.size() != n || volume.color.size() != 3 * n ||
+      volume.color_weight.size() != n)
+    throw InternalError("tsdf_to_vdb: volume is not allocated for its grid");
   const float trunc = volume.truncation;
   auto tsdf = build_grid<openvdb::FloatGrid>(volume, trunc, [&](size_t v) { return volume.tsdf[v]; });
   tsdf->setName("tsdf");
@@ -149,7 +153,11 @@ openvdb::GridPtrVec tsdf_to_vdb(const TsdfVolume& volume) {
   });
   color->setName("color");
   color->setVectorType(openvdb::VEC_INVARIANT);
-  return {tsdf, weight, color};
+
+  auto color_weight =
+      build_grid<openvdb::FloatGrid>(volume, 0.0f, [&](size_t v) { return volume.color_weight[v]; });
+  color_weight->setName("color_weight");
+  return {tsdf, weight, color, color_weight};
 }
 
 TsdfVolume tsdf_from_vdb(const openvdb::GridPtrVec& grids, const std::string& source) {
@@ -157,6 +165,7 @@ TsdfVolume tsdf_from_vdb(const openvdb::GridPtrVec& grids, const std::string& so
   auto tsdf = find_grid<openvdb::FloatGrid>(grids, "tsdf", source);
   auto weight = find_grid<openvdb::FloatGrid>(grids, "weight", source);
   auto color = find_grid<openvdb::Vec3SGrid>(grids, "color", source);
+  auto color_weight = find_grid<openvdb::FloatGrid>(grids, "color_weight", source);
 
   VolumeGrid g;
   const openvdb::Vec3i dims = require_meta<openvdb::Vec3i>(*tsdf, "skelseg_dims", source);
@@ -184,6 +193,8 @@ TsdfVolume tsdf_from_vdb(const openvdb::GridPtrVec& grids, const std::string& so
     for (int c = 0; c < 3; ++c)
       volume.color[3 * v + c] = uint8_t(std::lround(std::clamp(x[c], 0.0f, 1.0f) * 255.0f));
   });
+  scatter_grid(*color_weight, g, source, "color_weight",
+               [&](size_t v, float x) { volume.color_weight[v] = x; });
   return volume;
 }
 
@@ -239,7 +250,8 @@ TsdfVolume read_tsdf_vdb(const std::filesystem::path& path) {
 std::string serialize_tsdf(const TsdfVolume& volume) {
   const VolumeGrid& g = volume.grid;
   const size_t n = g.count();
-  if (volume.tsdf.size() != n || volume.weight.size() != n || volume.color.size() != 3 * n)
+  if (volume.tsdf.size() != n || volume.weight.size() != n || volume.color.size() != 3 * n ||
+      volume.color_weight.size() != n)
     throw InternalError("serialize_tsdf: volume is not allocated for its grid");
   int32_t dims[3] = {g.dims.x(), g.dims.y(), g.dims.z()};
   double matrix[16];
@@ -247,7 +259,7 @@ std::string serialize_tsdf(const TsdfVolume& volume) {
     for (int c = 0; c < 4; ++c) matrix[4 * r + c] = g.grid_to_world.matrix()(r, c);
   std::string out;
   out.resize(sizeof kRawMagic + sizeof dims + sizeof(double) + sizeof matrix + sizeof(float) +
-             n * (2 * sizeof(float) + 3));
+             n * (3 * sizeof(float) + 3));
   char* p = out.data();
   auto put = [&p](const void* data, size_t bytes) {
     std::memcpy(p, data, bytes);
@@ -261,6 +273,7 @@ std::string serialize_tsdf(const TsdfVolume& volume) {
   put(volume.tsdf.data(), n * sizeof(float));
   put(volume.weight.data(), n * sizeof(float));
   put(volume.color.data(), 3 * n);
+  put(volume.color_weight.data(), n * sizeof(float));
   return out;
 }
 
@@ -305,7 +318,7 @@ TsdfVolume deserialize_tsdf(const std::string& bytes, const std::string& source)
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) g.grid_to_world.matrix()(r, c) = matrix[4 * r + c];
   const size_t n = g.count();
-  if (size_t(end - p) != n * (2 * sizeof(float) + 3))
+  if (size_t(end - p) != n * (3 * sizeof(float) + 3))
     throw InputError(source, "", "raw TSDF dump has the wrong size for its dims");
   TsdfVolume volume;
   volume.grid = g;
@@ -313,9 +326,11 @@ TsdfVolume deserialize_tsdf(const std::string& bytes, const std::string& source)
   volume.tsdf.resize(n);
   volume.weight.resize(n);
   volume.color.resize(3 * n);
+  volume.color_weight.resize(n);
   get(volume.tsdf.data(), n * sizeof(float));
   get(volume.weight.data(), n * sizeof(float));
   get(volume.color.data(), 3 * n);
+  get(volume.color_weight.data(), n * sizeof(float));
   return volume;
 }
 
