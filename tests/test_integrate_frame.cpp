@@ -295,7 +295,8 @@ void reference_integrate(TsdfVolume& v, const cv::Mat& depth, const Intrinsics& 
         if (sdf < -double(v.truncation)) continue;
         const size_t idx = g.index(i, j, k);
         const float w = v.weight[idx], w_new = w + 1;
-        v.tsdf[idx] = (v.tsdf[idx] * w + float(std::min(sdf, double(v.truncation)))) / w_new;
+        const float observed = float(std::min(sdf, double(v.truncation)));
+        if (observed != v.tsdf[idx]) v.tsdf[idx] += (observed - v.tsdf[idx]) / w_new;
         v.weight[idx] = std::min(w_new, o.max_weight);
         Eigen::Vector2d cpx;
         if (rgb.empty() || sdf >= double(v.truncation)) continue;

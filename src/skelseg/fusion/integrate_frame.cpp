@@ -92,6 +92,7 @@ bool model_pixel(const Intrinsics& in, const Eigen::Vector3d& p, int* x, int* y)
 struct CleanDepth {
   int width = 0, height = 0, tiles_x = 0, tiles_y = 0;
   std::vector<float> depth, tile_max;
+  std::vector<float> tile_min;  // the minimum over all pixels, -inf when any is invalid
   float max_valid = kNoDepth;
 };
 
@@ -103,9 +104,11 @@ CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
   c.tiles_y = (c.height + kTile - 1) / kTile;
   c.depth.resize(size_t(c.width) * c.height);
   c.tile_max.assign(size_t(c.tiles_x) * c.tiles_y, kNoDepth);
+  c.tile_min.assign(size_t(c.tiles_x) * c.tiles_y, std::numeric_limits<float>::infinity());
   const float lo = float(options.min_depth), hi = float(options.max_depth);
   tbb::parallel_for(0, c.tiles_y, [&](int ty) {
     float* tile_max = &c.tile_max[size_t(ty) * c.tiles_x];
+    float* tile_min = &c.tile_min[size_t(ty) * c.tiles_x];
     for (int y = ty * kTile; y < std::min(c.height, (ty + 1) * kTile); ++y) {
       const float* in = depth_m.ptr<float>(y);
       float* out = &c.depth[size_t(y) * c.width];
@@ -114,6 +117,7 @@ CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
         const bool valid = d >= lo && d <= hi;  // false for NaN
         out[x] = valid ? d : kNoDepth;
         if (valid) tile_max[x / kTile] = std::max(tile_max[x / kTile], d);
+        tile_min[x / kTile] = std::min(tile_min[x / kTile], out[x]);
       }
     }
   });
@@ -224,9 +228,12 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
   const uint8_t* color_pixels = use_color ? color_rgb.ptr<uint8_t>(0) : nullptr;
   const size_t color_step = use_color ? color_rgb.step[0] : 0;
 
-  // True when no voxel of the block [lo, hi) can receive an observation.
-  auto block_is_culled = [&](const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
-    double z_min = std::numeric_limits<double>::infinity();
+  // kSkip when no voxel of the block [lo, hi) can receive an observation; kFreeSpace when
+  // every voxel projects inside the image onto a valid depth at least truncation beyond it
+  // (so each observes exactly +truncation, without colour); else kVoxels.
+  enum BlockCase { kSkip, kFreeSpace, kVoxels };
+  auto classify_block = [&](const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
+    double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min;
     double u_min = z_min, v_min = z_min, u_max = -z_min, v_max = -z_min;
     bool all_in_front = true;
     for (int c = 0; c < 8; ++c) {
@@ -234,6 +241,7 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
                                              c & 2 ? hi.y() - 1 : lo.y(),
                                              c & 4 ? hi.z() - 1 : lo.z());
       z_min = std::min(z_min, p.z());
+      z_max = std::max(z_max, p.z());
       if (p.z() <= 1e-9) {
         all_in_front = false;
         continue;
@@ -244,19 +252,25 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
       v_min = std::min(v_min, v), v_max = std::max(v_max, v);
     }
     // Voxel centres are convex combinations of the corners, so z >= z_min everywhere.
-    if (double(depth.max_valid) - (z_min - z_margin) < -trunc) return true;
-    if (!depth_pinhole || !all_in_front) return false;
-    // With every corner in front, the block's projection lies in the corners' bounding box.
-    const int x0 = std::max(0, int(std::floor(u_min + 0.5)) - px_margin);
-    const int x1 = std::min(depth.width - 1, int(std::floor(u_max + 0.5)) + px_margin);
-    const int y0 = std::max(0, int(std::floor(v_min + 0.5)) - px_margin);
-    const int y1 = std::min(depth.height - 1, int(std::floor(v_max + 0.5)) + px_margin);
-    if (x0 > x1 || y0 > y1) return true;  // entirely outside the image
-    float d_max = kNoDepth;
+    if (double(depth.max_valid) - (z_min - z_margin) < -trunc) return kSkip;
+    if (!depth_pinhole || !all_in_front) return kVoxels;
+    // With every corner in front, the block's projection lies in the corners' bounding box
+    // (perspective projection keeps straight lines straight).
+    const int ux0 = int(std::floor(u_min + 0.5)) - px_margin, ux1 = int(std::floor(u_max + 0.5)) + px_margin;
+    const int vy0 = int(std::floor(v_min + 0.5)) - px_margin, vy1 = int(std::floor(v_max + 0.5)) + px_margin;
+    const int x0 = std::max(0, ux0), x1 = std::min(depth.width - 1, ux1);
+    const int y0 = std::max(0, vy0), y1 = std::min(depth.height - 1, vy1);
+    if (x0 > x1 || y0 > y1) return kSkip;  // entirely outside the image
+    float d_max = kNoDepth, d_min = std::numeric_limits<float>::infinity();
     for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
-      for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx)
+      for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx) {
         d_max = std::max(d_max, depth.tile_max[size_t(ty) * depth.tiles_x + tx]);
-    return double(d_max) - (z_min - z_margin) < -trunc;
+        d_min = std::min(d_min, depth.tile_min[size_t(ty) * depth.tiles_x + tx]);
+      }
+    if (double(d_max) - (z_min - z_margin) < -trunc) return kSkip;
+    const bool inside = ux0 >= 0 && vy0 >= 0 && ux1 < depth.width && vy1 < depth.height;
+    if (inside && double(d_min) - (z_max + z_margin) >= trunc) return kFreeSpace;
+    return kVoxels;
   };
 
   auto fuse_block = [&](size_t b) {
@@ -264,32 +278,73 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
     const Eigen::Vector3i lo(ib * kBlock, jb * kBlock, kb * kBlock);
     const Eigen::Vector3i hi(std::min(nx, lo.x() + kBlock), std::min(ny, lo.y() + kBlock),
                              std::min(nz, lo.z() + kBlock));
-    if (block_is_culled(lo, hi)) return;
+    const BlockCase what = classify_block(lo, hi);
+    if (what == kSkip) return;
+    if (what == kFreeSpace) {
+      // The voxel loop's result for observed = +truncation, without projecting.
+      const float trunc_f = float(trunc), cap = max_weight;
+      float* const tsdf_out = tsdf;
+      float* const weight_out = weight;
+      for (int k = lo.z(); k < hi.z(); ++k)
+        for (int j = lo.y(); j < hi.y(); ++j) {
+          const size_t row_index = grid.index(0, j, k);
+          for (int i = lo.x(); i < hi.x(); ++i) {
+            const size_t v = row_index + i;
+            const float w_new = weight_out[v] + 1.0f;
+            weight_out[v] = std::min(w_new, cap);
+            const float old = tsdf_out[v];
+            if (old != trunc_f) tsdf_out[v] = old + (trunc_f - old) / w_new;
+          }
+        }
+      return;
+    }
+    // Locals, not captures: the stores below through float pointers could alias anything
+    // reached through a reference, which would make the compiler reload it every voxel.
+    float* const tsdf_out = tsdf;
+    float* const weight_out = weight;
+    const float* const depth_in = depth.depth.data();
+    const size_t depth_width = size_t(depth.width);
+    const double fx = depth_cam.fx, fy = depth_cam.fy, cx = depth_cam.cx, cy = depth_cam.cy;
+    const double max_u = depth_cam.max_u, max_v = depth_cam.max_v;
+    const double trunc_m = trunc;
+    const float trunc_f = float(trunc), cap = max_weight;
+    const Eigen::Vector3d di = to_camera.di;
+    const bool fast = depth_pinhole;
     for (int k = lo.z(); k < hi.z(); ++k) {
       for (int j = lo.y(); j < hi.y(); ++j) {
         const Eigen::Vector3d row = to_camera.row(j, k);
-        const Eigen::Vector3d color_row = to_color.row(j, k);
         const size_t row_index = grid.index(0, j, k);
         for (int i = lo.x(); i < hi.x(); ++i) {
-          const Eigen::Vector3d p = row + double(i) * to_camera.di;
+          const double px = row.x() + double(i) * di.x(), py = row.y() + double(i) * di.y(),
+                       pz = row.z() + double(i) * di.z();
           int x, y;
-          if (depth_pinhole ? !depth_cam.pixel(p, &x, &y)
-                            : !model_pixel(depth_intrinsics, p, &x, &y))
+          if (fast) {
+            if (!(pz > 0)) continue;
+            const double inv_z = 1.0 / pz;
+            const double u = fx * px * inv_z + cx, v = fy * py * inv_z + cy;
+            if (!(u >= -0.5 && u < max_u && v >= -0.5 && v < max_v)) continue;
+            x = int(u + 0.5);  // u, v >= -0.5, so truncation rounds to the nearest pixel
+            y = int(v + 0.5);
+          } else if (!model_pixel(depth_intrinsics, Eigen::Vector3d(px, py, pz), &x, &y)) {
             continue;
-          const double sdf = double(depth.depth[size_t(y) * depth.width + x]) - p.z();
-          if (sdf < -trunc) continue;  // also no data (-inf)
+          }
+          const double sdf = double(depth_in[size_t(y) * depth_width + x]) - pz;
+          if (sdf < -trunc_m) continue;  // also no data (-inf)
           const size_t v = row_index + i;
-          const float w = weight[v];
+          const float w = weight_out[v];
           const float w_new = w + 1.0f;
-          const float observed = float(std::min(sdf, trunc));
-          tsdf[v] = (tsdf[v] * w + observed) / w_new;
-          weight[v] = std::min(w_new, max_weight);
+          weight_out[v] = std::min(w_new, cap);
+          // Written as an increment so that free space seen as free space (observed ==
+          // tsdf == truncation, most voxels) stays exactly +truncation without a division.
+          const float observed = sdf < trunc_m ? float(sdf) : trunc_f;
+          const float old = tsdf_out[v];
+          if (observed != old) tsdf_out[v] = old + (observed - old) / w_new;
           // Only an observation near the surface sees this voxel's colour: in free space
           // the pixel shows a surface farther than truncation (at a silhouette, the floor).
-          if (!use_color || !(sdf < trunc)) continue;
-          if (no_color && no_color[size_t(y) * depth.width + x]) continue;
+          if (!use_color || !(sdf < trunc_m)) continue;
+          if (no_color && no_color[size_t(y) * depth_width + x]) continue;
           if (!registered) {
-            const Eigen::Vector3d q = color_row + double(i) * to_color.di;
+            const Eigen::Vector3d q = to_color.row(j, k) + double(i) * to_color.di;
             if (color_pinhole ? !color_cam.pixel(q, &x, &y)
                               : !model_pixel(color_intrinsics, q, &x, &y))
               continue;
@@ -299,7 +354,7 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
           const float cw = color_weight[v], cw_new = cw + 1.0f;
           for (int c = 0; c < 3; ++c)
             out[c] = uint8_t((float(out[c]) * cw + float(rgb[c])) / cw_new + 0.5f);
-          color_weight[v] = std::min(cw_new, max_weight);
+          color_weight[v] = std::min(cw_new, cap);
         }
       }
     }

@@ -11,7 +11,8 @@
 // Out: for every voxel whose centre projects (nearest pixel) onto a valid depth d with
 //      sdf = d - z >= -truncation (z = the centre's depth in the camera), the observation
 //      min(sdf, truncation) is averaged into tsdf with weight 1 per frame:
-//        tsdf' = (tsdf * w + obs) / (w + 1),  w' = min(w + 1, max_weight);
+//        tsdf' = tsdf + (obs - tsdf) / (w + 1)  (unchanged when obs == tsdf, in float),
+//        w' = min(w + 1, max_weight);
 //      Colour, from observations near the surface only (|sdf| < truncation: in free space
 //      the pixel shows a surface farther away, e.g. the floor behind a silhouette), away
 //      from depth silhouettes (see color_silhouette_margin), and where
@@ -25,7 +26,9 @@
 // task and its maths do not depend on the partition, so the result is bit-identical for
 // any thread count. Blocks are culled with conservative tests only (the whole block
 // projects outside the image, or lies more than truncation behind every valid depth of
-// its image footprint), so the result equals the brute-force loop over all voxels.
+// its image footprint); blocks whose footprint is all valid depth at least truncation
+// beyond the block get the free-space update (+truncation) without projecting each voxel.
+// Either way the result equals the brute-force loop over all voxels.
 // Lens distortion: when an intrinsics object has distortion, projection goes through
 // Intrinsics::project (a slower, unculled path); otherwise a fast pinhole path is used.
 //
