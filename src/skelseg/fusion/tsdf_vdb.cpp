@@ -241,7 +241,7 @@ TsdfVolume read_tsdf_vdb(const std::filesystem::path& path) {
     file.open(false);  // no delayed loading: we read every voxel, and from several threads
     grids = *file.getGrids();
     file.close();
-  } catch (const openvdb::Exception& e) {
+  } catch (const std::exception& e) {  // OpenVDB errors, or bad_alloc from a corrupt file
     throw InputError(path.string(), "", std::string("not a readable .vdb file: ") + e.what());
   }
   return tsdf_from_vdb(grids, path.string());
@@ -292,7 +292,8 @@ TsdfVolume deserialize_tsdf(const std::string& bytes, const std::string& source)
       std::istringstream is(bytes, std::ios_base::binary);
       openvdb::io::Stream stream(is, /*delayLoad=*/false);
       grids = *stream.getGrids();
-    } catch (const openvdb::Exception& e) {
+    } catch (const std::exception& e) {
+      // Corrupt streams surface as OpenVDB errors, or as bad_alloc from garbage sizes.
       throw InputError(source, "", std::string("neither a raw TSDF dump nor a VDB stream: ") + e.what());
     }
     return tsdf_from_vdb(grids, source);
