@@ -32,7 +32,12 @@ endif()
 
 # The library: every .cpp under src/skelseg, one algorithm per file.
 file(GLOB_RECURSE SKELSEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/skelseg/*.cpp)
-add_library(libskelseg STATIC ${SKELSEG_LIB_SOURCES})
+# Pipelines are data (pipelines/*.json) compiled into the binary.
+file(READ ${CMAKE_SOURCE_DIR}/pipelines/scan_to_rig.json SKELSEG_PIPELINE_SCAN_TO_RIG)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/pipelines/scan_to_rig.json)
+configure_file(${CMAKE_SOURCE_DIR}/src/skelseg/job/builtin_pipelines.cpp.in
+  ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp @ONLY)
+add_library(libskelseg STATIC ${SKELSEG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp)
 set_target_properties(libskelseg PROPERTIES OUTPUT_NAME skelseg)
 target_include_directories(libskelseg PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(libskelseg PRIVATE ${SKELSEG_WARNINGS})

@@ -11,6 +11,14 @@
 
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
+#include "skelseg/core/json_reader.h"
+#include "skelseg/fusion/fuse_tsdf.h"
+#include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/fusion/tsdf_vdb.h"
+#include "skelseg/io/read_scan.h"
+#include "skelseg/job/run_job.h"
+#include "skelseg/pipeline/resolve_stage_options.h"
+#include "skelseg/pipeline/stage_registry.h"
 #include "skelseg/synth/synth_scan.h"
 
 namespace fs = std::filesystem;
@@ -89,6 +97,95 @@ void add_synth(CLI::App& app, int* result) {
   });
 }
 
+void add_run(CLI::App& app, int* result) {
+  auto spec = std::make_shared<JobSpec>();
+  auto config = std::make_shared<std::string>();
+  auto cache = std::make_shared<std::string>();
+  auto pipeline = std::make_shared<std::string>();
+  auto scan = std::make_shared<std::string>();
+  auto annotations = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "run",
+      "Run one job: a scan and its annotations through the pipeline (default: the built-in "
+      "pipelines/scan_to_rig.json). Writes the pipeline's outputs and report.json into --out, which is "
+      "replaced as a whole (a killed job leaves the previous outputs or none). With --cache, every stage's "
+      "output is cached by content, so a rerun recomputes only what changed.");
+  sub->add_option("--scan", *scan, "Scan folder: skelseg-scan/1 (scan.json), TUM RGB-D or 7-Scenes layout")
+      ->required();
+  sub->add_option("--annotations", *annotations, "annotations.json (skelseg-annotations/1)")->required();
+  sub->add_option("--out", *out, "Output folder")->required();
+  sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
+  sub->add_option("--cache", *cache, "Stage cache folder (must exist; may be shared by many jobs and hosts)");
+  sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
+  sub->callback([=] {
+    *result = guarded([=] {
+      spec->scan = *scan;
+      spec->annotations = *annotations;
+      spec->out = *out;
+      if (!config->empty()) spec->config = fs::path(*config);
+      if (!cache->empty()) spec->cache = fs::path(*cache);
+      if (!pipeline->empty()) spec->pipeline = fs::path(*pipeline);
+      JobResult r = run_job(*spec);
+      for (const auto& [kind, path] : r.outputs) std::cout << kind << "\t" << path.string() << "\n";
+      return kExitOk;
+    });
+  });
+}
+
+void add_fuse(CLI::App& app, int* result) {
+  auto scan = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto config = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "fuse",
+      "Fuse a scan's depth and colour frames into a TSDF volume and write it as OpenVDB grids "
+      "(tsdf, weight, color, color_weight) that OpenVDB's own tools (vdb_print, vdb_view) read.");
+  sub->add_option("--scan", *scan, "Scan folder: skelseg-scan/1, TUM RGB-D or 7-Scenes layout")->required();
+  sub->add_option("--out", *out, "Output .vdb file (written to a temp file, then renamed)")->required();
+  sub->add_option("--config", *config, "Options JSON; its \"fusion\" section is used");
+  sub->callback([=] {
+    *result = guarded([=] {
+      Scan s = read_scan(*scan);
+      StageRegistry registry;
+      register_builtin_stages(registry);
+      std::string config_name = config->empty() ? "config" : *config;
+      nlohmann::json config_json = config->empty() ? nlohmann::json(nullptr) : read_json_file(*config);
+      StageOptions options = resolve_stage_options(registry, config_json, config_name);
+      const nlohmann::json& fusion = options_for(options, *registry.find("fuse_tsdf"));
+      FuseOptions fuse;
+      VolumeGrid grid;
+      try {
+        fuse = fuse_options_from_json(fusion);
+        grid = volume_grid_from_json(fusion, s);
+      } catch (const InputError& e) {
+        if (e.file() != "config") throw;
+        throw InputError(config_name, e.field(), e.message());
+      }
+      FuseStats stats;
+      TsdfVolume volume = fuse_tsdf(s, grid, fuse, &stats);
+      write_tsdf_vdb(*out, volume);
+      log_info("fuse_done", "fused scan",
+               {{"frames", stats.frames}, {"observed_voxels", stats.observed_voxels},
+                {"surface_voxels", stats.surface_voxels}, {"resolution", grid.dims.x()},
+                {"decode_s", stats.decode_s}, {"integrate_s", stats.integrate_s}, {"out", *out}});
+      std::cout << *out << "\n";
+      return kExitOk;
+    });
+  });
+}
+
+void add_config(CLI::App& app, int* result) {
+  CLI::App* sub = app.add_subcommand(
+      "config", "Print every option with its default, as a config file holds them (configs/default.json).");
+  sub->callback([=] {
+    *result = guarded([] {
+      std::cout << default_config().dump(2) << "\n";
+      return kExitOk;
+    });
+  });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -115,7 +212,10 @@ int main(int argc, char** argv) {
       thread_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                            global.threads);
   });
+  add_run(app, &result);
+  add_fuse(app, &result);
   add_synth(app, &result);
+  add_config(app, &result);
 
   try {
     app.parse(argc, argv);

@@ -31,7 +31,7 @@ Pipeline parse_pipeline(const nlohmann::json& definition, const std::string& fil
                         const StageRegistry& registry,
                         const std::map<std::string, std::string>& sources) {
   JsonRef root(definition, file);
-  root.only_keys({"pipeline", "stages"});
+  root.only_keys({"pipeline", "stages", "outputs"});
   Pipeline pipeline;
   pipeline.file = file;
   pipeline.sources = sources;
@@ -159,6 +159,16 @@ Pipeline parse_pipeline(const nlohmann::json& definition, const std::string& fil
     refs[at]["inputs"].fail("the stages form a cycle: " + cycle);
   }
   for (size_t i : order) pipeline.nodes.push_back(nodes[i]);
+
+  // The job's outputs: output kind -> the node whose artifact it is written from.
+  if (root.has("outputs")) {
+    JsonRef outputs = root["outputs"];
+    for (const std::string& kind : outputs.keys()) {
+      std::string id = outputs[kind].string();
+      if (!index_of.count(id)) outputs[kind].fail("unknown stage id \"" + id + "\"");
+      pipeline.outputs[kind] = id;
+    }
+  }
   return pipeline;
 }
 

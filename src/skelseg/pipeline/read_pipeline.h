@@ -2,7 +2,9 @@
 //
 //   {"pipeline": "scan_to_rig", "stages": [
 //     {"id": "fuse",     "stage": "fuse_tsdf",     "inputs": ["scan"]},
-//     {"id": "distance", "stage": "bone_distance", "inputs": ["solid", "skeleton"], "for_each": "bone"}]}
+//     {"id": "distance", "stage": "bone_distance", "inputs": ["solid", "skeleton"], "for_each": "bone"}],
+//    "outputs": {"tsdf_vdb": "fuse"}}
+//   "outputs" (optional) names, per output kind the job writes, the node it comes from.
 //
 // In : the file (or parsed JSON and its display name), the registry, and the job's
 //      sources (id -> artifact type, e.g. {"scan": "scan", "annotations": "annotations"}).
@@ -36,6 +38,8 @@ struct Pipeline {
   std::string file;                            // display name of the definition
   std::map<std::string, std::string> sources;  // job input id -> artifact type
   std::vector<PipelineNode> nodes;             // topological order
+  // "outputs": output kind (e.g. "tsdf_vdb", "glb") -> id of the node it is written from.
+  std::map<std::string, std::string> outputs;
 };
 
 Pipeline read_pipeline(const std::filesystem::path& path, const StageRegistry& registry,

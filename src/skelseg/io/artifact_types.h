@@ -1,0 +1,35 @@
+// The job's source artifacts: the scan and the annotations, as the pipeline sees them.
+//
+// Scan: digest = XXH3-128 of everything fusion reads: the parsed description (format,
+//   depth scale, intrinsics, extrinsics, per-frame poses and times, volume hint) and the
+//   bytes of every depth and colour image. Computed once per job, when a cache needs it.
+// Annotations: digest = XXH3-128 of the annotations file's bytes.
+// Sources are given to every run by the job, never read back from the cache, so their
+// serialize() is a readable JSON summary and deserialize() is an InternalError.
+#pragma once
+
+#include <string>
+
+#include "skelseg/core/annotations.h"
+#include "skelseg/core/scan.h"
+#include "skelseg/pipeline/artifact.h"
+
+namespace skelseg {
+
+template <>
+struct ArtifactTraits<Scan> {
+  static constexpr const char* type = "scan";
+  static std::string serialize(const Scan& scan);
+  static Scan deserialize(const std::string& bytes);
+  static std::string digest(const Scan& scan);
+};
+
+template <>
+struct ArtifactTraits<Annotations> {
+  static constexpr const char* type = "annotations";
+  static std::string serialize(const Annotations& annotations);
+  static Annotations deserialize(const std::string& bytes);
+  static std::string digest(const Annotations& annotations);
+};
+
+}  // namespace skelseg

@@ -1,0 +1,150 @@
+#include "skelseg/job/run_job.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+
+#include "skelseg/core/error.h"
+#include "skelseg/core/json_reader.h"
+#include "skelseg/core/log.h"
+#include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/fusion/tsdf_vdb.h"
+#include "skelseg/io/artifact_types.h"
+#include "skelseg/io/read_annotations.h"
+#include "skelseg/io/read_scan.h"
+#include "skelseg/job/builtin_pipelines.h"
+#include "skelseg/job/write_outputs.h"
+#include "skelseg/pipeline/cache.h"
+#include "skelseg/pipeline/read_pipeline.h"
+#include "skelseg/pipeline/resolve_stage_options.h"
+#include "skelseg/pipeline/run_pipeline.h"
+#include "skelseg/pipeline/stage_record.h"
+#include "skelseg/pipeline/stage_registry.h"
+
+namespace fs = std::filesystem;
+
+namespace skelseg {
+
+namespace {
+
+const char* kConfigFormat = "skelseg-config/1";
+
+// Stage options use "config" as their file name; the job knows the real one.
+template <class F>
+auto with_config_name(const std::string& config_name, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    if (e.file() != "config") throw;
+    throw InputError(config_name, e.field(), e.message());
+  }
+}
+
+nlohmann::json read_config(const std::optional<fs::path>& path) {
+  if (!path) return nullptr;
+  nlohmann::json config = read_json_file(*path);
+  JsonRef root(config, path->string());
+  if (!root.is_object()) root.fail("expected an object of option sections");
+  if (root.has("format") && root["format"].string() != kConfigFormat) {
+    root["format"].fail(std::string("expected \"") + kConfigFormat + "\", got \"" + root["format"].string() + "\"");
+  }
+  return config;
+}
+
+std::string output_file_name(const std::string& kind, const std::string& name) {
+  if (kind == "tsdf_vdb") return name + ".tsdf.vdb";
+  throw InternalError("the pipeline names an output kind skelseg cannot write: " + kind);
+}
+
+}  // namespace
+
+nlohmann::json default_config() {
+  StageRegistry registry;
+  register_builtin_stages(registry);
+  nlohmann::json config = {{"format", kConfigFormat}};
+  for (const auto& stage : registry.stages()) {
+    if (stage->options_section.empty()) continue;
+    nlohmann::json& section = config[stage->options_section];
+    if (section.is_null()) section = nlohmann::json::object();
+    section.update(stage->default_options, true);
+  }
+  return config;
+}
+
+JobResult run_job(const JobSpec& spec) {
+  auto t0 = std::chrono::steady_clock::now();
+  // 1. Read and check every input before any work.
+  Scan scan = read_scan(spec.scan);
+  Annotations annotations = read_annotations(spec.annotations);
+  check_annotations_against_scan(annotations, scan);
+
+  StageRegistry registry;
+  register_builtin_stages(registry);
+  const std::string config_name = spec.config ? spec.config->string() : "config";
+  nlohmann::json config = read_config(spec.config);
+  StageOptions options = resolve_stage_options(registry, config, config_name);
+
+  const std::map<std::string, std::string> sources = {{"scan", artifact_type<Scan>()},
+                                                      {"annotations", artifact_type<Annotations>()}};
+  Pipeline pipeline =
+      spec.pipeline ? read_pipeline(*spec.pipeline, registry, sources)
+                    : parse_pipeline(nlohmann::json::parse(builtin_pipeline_scan_to_rig()),
+                                     "pipelines/scan_to_rig.json (built in)", registry, sources);
+
+  std::optional<StageCache> cache;
+  if (spec.cache) cache.emplace(*spec.cache);
+  OutputFolder out(spec.out);  // checks the folder can be made before the work starts
+
+  log_info("job_started", "job started",
+           {{"scan", spec.scan.string()}, {"name", scan.name}, {"frames", scan.frames.size()},
+            {"pipeline", pipeline.name}, {"cache", spec.cache ? spec.cache->string() : ""}});
+
+  // 2. Run the pipeline.
+  ArtifactMap inputs = {{"scan", make_artifact(scan)}, {"annotations", make_artifact(annotations)}};
+  RunSettings settings;
+  settings.cache = cache ? &*cache : nullptr;
+  settings.cache_scope = scan.name;
+  settings.on_event = [](const StageEvent& e) {
+    if (e.kind == StageEvent::Kind::started) {
+      log_event(LogLevel::kDebug, "stage_started", "stage " + e.id + (e.item.empty() ? "" : " [" + e.item + "]") + " started",
+                {{"stage", e.id}, {"item", e.item}});
+      return;
+    }
+    const StageRecord& r = *e.record;
+    nlohmann::json fields = {{"stage", r.name}, {"wall_s", r.wall_s}, {"cache", r.hit ? "hit" : "miss"}};
+    if (!r.item.empty()) fields["item"] = r.item;
+    if (!r.hit) fields["why"] = r.why;
+    log_info("stage_finished", "stage " + r.name + (r.item.empty() ? "" : " [" + r.item + "]") + " done", fields);
+  };
+  PipelineResult result = with_config_name(config_name, [&] { return run_pipeline(pipeline, inputs, options, settings); });
+
+  // 3. Outputs, then the report, into the temp folder; then swap it into place.
+  JobResult job;
+  nlohmann::json outputs = nlohmann::json::object();
+  for (const auto& [kind, id] : pipeline.outputs) {
+    std::string file = output_file_name(kind, scan.name);
+    const ArtifactPtr& artifact = result.outputs.at(id);
+    if (kind == "tsdf_vdb") write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
+    outputs[kind] = file;
+    job.outputs[kind] = spec.out / file;
+  }
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  job.report = {{"format", "skelseg-report/1"},
+                {"name", scan.name},
+                {"skelseg_version", SKELSEG_VERSION},
+                {"scan", {{"path", spec.scan.string()}, {"format", scan.format}, {"frames", scan.frames.size()}}},
+                {"annotations", {{"path", spec.annotations.string()}, {"skeleton", annotations.skeleton_template.empty() ? "inline" : annotations.skeleton_template}, {"nodes", annotations.tree.size()}}},
+                {"pipeline", pipeline.name},
+                {"stages", stage_records_json(result.records)},
+                {"outputs", outputs},
+                {"wall_s", wall}};
+  out.write_text("report.json", job.report.dump(2) + "\n");
+  job.outputs["report"] = spec.out / "report.json";
+  out.commit();
+  log_info("job_finished", "job finished", {{"out", spec.out.string()}, {"wall_s", wall}});
+  return job;
+}
+
+}  // namespace skelseg

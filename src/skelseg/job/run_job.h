@@ -1,0 +1,41 @@
+// One job: a scan and its annotations through a pipeline, to the output folder.
+//
+// In : JobSpec (paths as the user gave them; config, cache and pipeline optional).
+// Out: the outputs named by the pipeline's "outputs" (e.g. <name>.tsdf.vdb) and
+//      report.json (FORMATS.md section 3), in spec.out; JobResult with the report.
+// Order: every input is read and checked before any work starts (scan, annotations
+// against the scan, config, pipeline, cache directory), so bad input fails fast with
+// an InputError (exit code 2). Outputs are written to a sibling temp folder and swapped
+// in by rename: a killed job leaves the previous outputs or none, never half of them.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace skelseg {
+
+struct JobSpec {
+  std::filesystem::path scan;         // skelseg-scan/1 folder or scan.json, TUM or 7-Scenes folder
+  std::filesystem::path annotations;  // annotations.json
+  std::filesystem::path out;          // output folder (created; replaced as a whole)
+  std::optional<std::filesystem::path> config;    // options JSON (configs/default.json's shape)
+  std::optional<std::filesystem::path> cache;     // stage cache folder (must exist)
+  std::optional<std::filesystem::path> pipeline;  // pipeline JSON; default: the built-in scan_to_rig
+};
+
+struct JobResult {
+  nlohmann::json report;
+  std::map<std::string, std::filesystem::path> outputs;  // kind -> final path (report included)
+};
+
+JobResult run_job(const JobSpec& spec);
+
+// The options every stage reads, with their defaults, as a config file holds them
+// (configs/default.json is this, verbatim).
+nlohmann::json default_config();
+
+}  // namespace skelseg
