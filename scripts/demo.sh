@@ -8,7 +8,9 @@ build=${SKELSEG_BUILD_DIR:-build}
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" --target skelseg
 out=${1:-out/sample}
-"$build/skelseg" run --scan data/sample/scan --annotations data/sample/annotations.json \
-  --out "$out" --cache "${SKELSEG_CACHE:-cache}"
+cache=${SKELSEG_CACHE:-cache}
+mkdir -p "$cache"
+"$build/skelseg" run --scan data/sample/scan --annotations data/sample/scan/annotations.json \
+  --out "$out" --cache "$cache"
 echo "outputs in $out:"
 ls -l "$out"
