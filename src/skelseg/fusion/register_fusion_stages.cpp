@@ -1,6 +1,7 @@
 #include "skelseg/fusion/register_fusion_stages.h"
 
 #include "skelseg/core/error.h"
+#include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/fusion/choose_volume_grid.h"
 #include "skelseg/fusion/fuse_tsdf.h"
@@ -17,14 +18,17 @@ TsdfVolume ArtifactTraits<TsdfVolume>::deserialize(const std::string& bytes) {
 
 nlohmann::json default_fusion_options() {
   FuseOptions d;
-  VolumeConfig v;
   return {{"truncation_voxels", d.truncation_voxels},
           {"max_weight", static_cast<double>(d.max_weight)},
           {"min_depth_m", d.min_depth},
           {"max_depth_m", d.max_depth},
           {"integrate_color", d.integrate_color},
-          {"color_silhouette_margin", d.color_silhouette_margin},
-          {"volume",
+          {"color_silhouette_margin", d.color_silhouette_margin}};
+}
+
+nlohmann::json default_world_volume_options() {
+  VolumeConfig v;
+  return {{"volume",
            {{"size_m", v.size_m},
             {"resolution", v.resolution},
             {"origin", nlohmann::json::array()},
@@ -66,30 +70,65 @@ VolumeGrid volume_grid_from_json(const nlohmann::json& o, const Scan& scan) {
   return choose_volume_grid(config, poses, scan.description.string());
 }
 
+namespace {
+StageResult fuse_into(const Scan& scan, const VolumeGrid& grid, const FuseOptions& fuse) {
+  FuseStats stats;
+  TsdfVolume volume = fuse_tsdf(scan, grid, fuse, &stats);
+  nlohmann::json counts = {{"frames", stats.frames},
+                           {"depth_pixels", stats.depth_pixels},
+                           {"observed_voxels", stats.observed_voxels},
+                           {"surface_voxels", stats.surface_voxels},
+                           {"resolution", grid.dims.x()}};
+  return StageResult{make_artifact(std::move(volume)), counts};
+}
+}  // namespace
+
+std::string ArtifactTraits<ModelFrame>::serialize(const ModelFrame& frame) {
+  nlohmann::json j = {{"world_to_model", json_of(frame.world_to_model)}, {"grid", json_of(frame.grid)}};
+  return j.dump();
+}
+
+ModelFrame ArtifactTraits<ModelFrame>::deserialize(const std::string& bytes) {
+  nlohmann::json j = nlohmann::json::parse(bytes);
+  ModelFrame frame;
+  frame.world_to_model = isometry_of(j.at("world_to_model"));
+  frame.grid = volume_grid_of(j.at("grid"));
+  return frame;
+}
+
 void register_fusion_stages(StageRegistry& registry) {
   registry.add_type<TsdfVolume>();
-  Stage s;
-  s.name = "fuse_tsdf";
-  s.version = 1;
-  s.options_section = "fusion";
-  s.default_options = default_fusion_options();
-  s.inputs = {{"scan", artifact_type<Scan>()}};
-  s.output_type = artifact_type<TsdfVolume>();
-  s.run = [](const StageInputs& in, const nlohmann::json& options, const std::string&,
-             const StageContext&) {
-    const Scan& scan = in.value<Scan>("scan");
-    FuseOptions fuse = fuse_options_from_json(options);
-    VolumeGrid grid = volume_grid_from_json(options, scan);
-    FuseStats stats;
-    TsdfVolume volume = fuse_tsdf(scan, grid, fuse, &stats);
-    nlohmann::json counts = {{"frames", stats.frames},
-                             {"depth_pixels", stats.depth_pixels},
-                             {"observed_voxels", stats.observed_voxels},
-                             {"surface_voxels", stats.surface_voxels},
-                             {"resolution", grid.dims.x()}};
-    return StageResult{make_artifact(std::move(volume)), counts};
-  };
-  registry.add(std::move(s));
+  registry.add_type<ModelFrame>();
+  {
+    // Into an axis-aligned world cube: `skelseg fuse`, and pipelines without annotations.
+    Stage s;
+    s.name = "fuse_tsdf";
+    s.version = 1;
+    s.options_section = "fusion";
+    s.default_options = default_fusion_options();
+    s.default_options.update(default_world_volume_options());
+    s.inputs = {{"scan", artifact_type<Scan>()}};
+    s.output_type = artifact_type<TsdfVolume>();
+    s.run = [](const StageInputs& in, const nlohmann::json& options, const std::string&, const StageContext&) {
+      const Scan& scan = in.value<Scan>("scan");
+      return fuse_into(scan, volume_grid_from_json(options, scan), fuse_options_from_json(options));
+    };
+    registry.add(std::move(s));
+  }
+  {
+    // Into the grid aligned with the model frame (the model_frame stage places it).
+    Stage s;
+    s.name = "fuse_tsdf_model";
+    s.version = 1;
+    s.options_section = "fusion";
+    s.default_options = default_fusion_options();
+    s.inputs = {{"scan", artifact_type<Scan>()}, {"frame", artifact_type<ModelFrame>()}};
+    s.output_type = artifact_type<TsdfVolume>();
+    s.run = [](const StageInputs& in, const nlohmann::json& options, const std::string&, const StageContext&) {
+      return fuse_into(in.value<Scan>("scan"), in.value<ModelFrame>("frame").grid, fuse_options_from_json(options));
+    };
+    registry.add(std::move(s));
+  }
 }
 
 }  // namespace skelseg

@@ -1,6 +1,6 @@
 // The fusion stage of the pipeline.
 //
-// fuse_tsdf (options section "fusion", version 1)
+// fuse_tsdf (options section "fusion", version 1): into an axis-aligned world cube.
 //   In : scan (the job's Scan). Out: tsdf_volume (TsdfVolume).
 //   Options, with defaults (the paper's: a 0.25 m cube at 128^3):
 //     truncation_voxels 4.0, max_weight 64.0, min_depth_m 0.05, max_depth_m 4.0,
@@ -9,12 +9,16 @@
 //     world metres; [] = centred where the cameras' optical axes meet),
 //     volume.use_scan_hint true (a scan's own "volume" wins over the three above).
 //   Counts: frames, depth_pixels, observed_voxels, surface_voxels, resolution.
+// fuse_tsdf_model (section "fusion", version 1): into the model-aligned grid.
+//   In : scan, frame (ModelFrame, from the model_frame stage). Out: tsdf_volume.
+//   Options: the six fusion options above (the grid comes with the frame).
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include "skelseg/core/scan.h"
 #include "skelseg/core/volume.h"
+#include "skelseg/fusion/choose_model_grid.h"
 #include "skelseg/fusion/integrate_frame.h"
 #include "skelseg/pipeline/artifact.h"
 #include "skelseg/pipeline/stage_registry.h"
@@ -28,8 +32,16 @@ struct ArtifactTraits<TsdfVolume> {
   static TsdfVolume deserialize(const std::string& bytes);
 };
 
-// The defaults of the "fusion" options section (also what configs/default.json holds).
+template <>
+struct ArtifactTraits<ModelFrame> {
+  static constexpr const char* type = "model_frame";
+  static std::string serialize(const ModelFrame& frame);
+  static ModelFrame deserialize(const std::string& bytes);
+};
+
+// The integration options of the "fusion" section, and the world cube's "volume" options.
 nlohmann::json default_fusion_options();
+nlohmann::json default_world_volume_options();
 
 // Fusion options and the volume grid from a resolved "fusion" section and the scan.
 // Out-of-range values are InputErrors naming "config:/fusion/<key>".

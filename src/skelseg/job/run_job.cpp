@@ -9,7 +9,10 @@
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/core/log.h"
+#include "skelseg/cleanup/register_cleanup_stages.h"
+#include "skelseg/core/json_geometry.h"
 #include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/fusion/tsdf_vdb.h"
 #include "skelseg/io/artifact_types.h"
 #include "skelseg/io/read_annotations.h"
@@ -53,9 +56,43 @@ nlohmann::json read_config(const std::optional<fs::path>& path) {
   return config;
 }
 
+// Output kinds that become files; the others are sections of report.json.
 std::string output_file_name(const std::string& kind, const std::string& name) {
   if (kind == "tsdf_vdb") return name + ".tsdf.vdb";
-  throw InternalError("the pipeline names an output kind skelseg cannot write: " + kind);
+  return "";
+}
+
+// Adds the report section of an output kind that is not a file.
+void add_report_section(nlohmann::json& report, const std::string& kind, const Artifact& artifact,
+                        const PipelineResult& result, const Pipeline& pipeline) {
+  if (kind == "ground") {
+    const GroundPlane& g = value_of<GroundPlane>(artifact);
+    report["ground"] = {{"plane_world", json_of(g.coefficients())},
+                        {"rms_mm", g.rms * 1000.0},
+                        {"points_used", g.inliers},
+                        {"points_rejected", g.rejected}};
+  } else if (kind == "model_frame") {
+    const ModelFrame& f = value_of<ModelFrame>(artifact);
+    report["world_to_model"] = json_of(f.world_to_model);
+    report["volume"] = json_of(f.grid);
+  } else if (kind == "skeleton") {
+    const Skeleton3d& s = value_of<Skeleton3d>(artifact);
+    std::optional<Eigen::Isometry3d> w2m;
+    if (auto it = pipeline.outputs.find("model_frame"); it != pipeline.outputs.end())
+      w2m = value_of<ModelFrame>(*result.outputs.at(it->second)).world_to_model;
+    nlohmann::json nodes = nlohmann::json::object();
+    for (const SkeletonNode3d& n : s.nodes) {
+      nlohmann::json node = {{"position_world", json_of(n.position)},
+                             {"radius", n.radius ? nlohmann::json(*n.radius) : nlohmann::json(nullptr)},
+                             {"reprojection_px", n.reprojection_px},
+                             {"position_from", n.triangulated ? "clicks" : "given"}};
+      if (w2m) node["position_model"] = json_of(Eigen::Vector3d(*w2m * n.position));
+      nodes[n.name] = node;
+    }
+    report["nodes"] = nodes;
+  } else {
+    throw InternalError("the pipeline names an output kind skelseg cannot write: " + kind);
+  }
 }
 
 }  // namespace
@@ -123,9 +160,14 @@ JobResult run_job(const JobSpec& spec) {
   // 3. Outputs, then the report, into the temp folder; then swap it into place.
   JobResult job;
   nlohmann::json outputs = nlohmann::json::object();
+  nlohmann::json sections = nlohmann::json::object();
   for (const auto& [kind, id] : pipeline.outputs) {
     std::string file = output_file_name(kind, scan.name);
     const ArtifactPtr& artifact = result.outputs.at(id);
+    if (file.empty()) {
+      add_report_section(sections, kind, *artifact, result, pipeline);
+      continue;
+    }
     if (kind == "tsdf_vdb") write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
     outputs[kind] = file;
     job.outputs[kind] = spec.out / file;
@@ -140,6 +182,7 @@ JobResult run_job(const JobSpec& spec) {
                 {"stages", stage_records_json(result.records)},
                 {"outputs", outputs},
                 {"wall_s", wall}};
+  job.report.update(sections);
   out.write_text("report.json", job.report.dump(2) + "\n");
   job.outputs["report"] = spec.out / "report.json";
   out.commit();

@@ -1,6 +1,8 @@
 #include "skelseg/pipeline/stage_registry.h"
 
+#include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/skeleton/register_skeleton_stages.h"
 
 namespace skelseg {
 
@@ -8,6 +10,8 @@ namespace skelseg {
 // static library never drops a stage.
 void register_builtin_stages(StageRegistry& registry) {
   register_fusion_stages(registry);
+  register_cleanup_stages(registry);
+  register_skeleton_stages(registry);
 }
 
 }  // namespace skelseg

@@ -1,0 +1,26 @@
+// The clean-up stages of the pipeline.
+//
+// fit_ground_plane (options section "ground", version 1)
+//   In : scan, annotations. Out: ground_plane (GroundPlane, world).
+//   Options: inlier_threshold_m 0.003 (RANSAC inlier distance), click_search_radius_px
+//     4.0 (a click without depth takes the nearest depth within this radius),
+//     max_ransac_iterations 1000.
+//   Counts: points, inliers, rejected.
+#pragma once
+
+#include "skelseg/cleanup/fit_ground_plane.h"
+#include "skelseg/pipeline/artifact.h"
+#include "skelseg/pipeline/stage_registry.h"
+
+namespace skelseg {
+
+template <>
+struct ArtifactTraits<GroundPlane> {
+  static constexpr const char* type = "ground_plane";
+  static std::string serialize(const GroundPlane& plane);
+  static GroundPlane deserialize(const std::string& bytes);
+};
+
+void register_cleanup_stages(StageRegistry& registry);
+
+}  // namespace skelseg

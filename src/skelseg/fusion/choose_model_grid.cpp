@@ -1,0 +1,61 @@
+#include "skelseg/fusion/choose_model_grid.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "skelseg/core/error.h"
+#include "skelseg/core/source_error.h"
+
+namespace skelseg {
+
+ModelFrame choose_model_grid(const Eigen::Isometry3d& world_to_model,
+                             const std::vector<Eigen::Vector3d>& node_positions_world,
+                             const std::vector<double>& node_radii,
+                             const std::vector<std::string>& node_names,
+                             const std::vector<std::string>& node_sources,
+                             const ModelGridOptions& options) {
+  if (!(options.size_m > 0) || options.resolution < 8) {
+    throw InputError("config", "/fusion/volume", "the volume needs size_m > 0 and resolution >= 8");
+  }
+  const double voxel = options.size_m / options.resolution;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  std::vector<Eigen::Vector3d> model(node_positions_world.size());
+  for (size_t i = 0; i < model.size(); ++i) {
+    model[i] = world_to_model * node_positions_world[i];
+    Eigen::Vector3d r = Eigen::Vector3d::Constant(i < node_radii.size() ? node_radii[i] : 0.0);
+    lo = lo.cwiseMin(model[i] - r);
+    hi = hi.cwiseMax(model[i] + r);
+  }
+  Eigen::Vector3d corner(0, -options.below_ground_voxels * voxel, 0);
+  if (!model.empty()) {
+    corner.x() = 0.5 * (lo.x() + hi.x()) - 0.5 * options.size_m;
+    corner.z() = 0.5 * (lo.z() + hi.z()) - 0.5 * options.size_m;
+  }
+  // Snap the corner to the voxel lattice of the model frame: the same toy and options
+  // give the same grid, and voxel layers sit at whole voxels above the ground.
+  corner.x() = std::floor(corner.x() / voxel) * voxel;
+  corner.z() = std::floor(corner.z() / voxel) * voxel;
+
+  const Eigen::Vector3d top = corner + Eigen::Vector3d::Constant(options.size_m);
+  for (size_t i = 0; i < model.size(); ++i) {
+    double r = i < node_radii.size() ? node_radii[i] : 0.0;
+    Eigen::Vector3d below = (corner + Eigen::Vector3d::Constant(r)) - model[i];
+    Eigen::Vector3d above = model[i] - (top - Eigen::Vector3d::Constant(r));
+    double out = std::max(below.maxCoeff(), above.maxCoeff());
+    if (out > 0) {
+      std::ostringstream msg;
+      msg << "node " << node_names.at(i) << " (with its radius) lies " << std::round(out * 1000) << " mm outside the "
+          << options.size_m << " m fusion volume placed on the ground around the skeleton; check its clicks or position, or "
+          << "raise fusion.volume.size_m";
+      throw input_error_at(i < node_sources.size() ? node_sources[i] : node_names.at(i), msg.str());
+    }
+  }
+  ModelFrame frame;
+  frame.world_to_model = world_to_model;
+  frame.grid.voxel_size = voxel;
+  frame.grid.dims = Eigen::Vector3i::Constant(options.resolution);
+  frame.grid.grid_to_world = world_to_model.inverse() * Eigen::Translation3d(corner);
+  return frame;
+}
+
+}  // namespace skelseg
