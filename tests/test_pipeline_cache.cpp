@@ -347,7 +347,8 @@ TEST(PipelineCache, ConcurrentRunnersInThreadsAgree) {
 }
 
 // The child half of the two-process test; skipped unless the parent started it.
-TEST(PipelineCacheChild, RunAndWriteValues) {
+// Disabled: not a test of its own, but the child process that ConcurrentRunnerProcessesAgree starts.
+TEST(PipelineCacheChild, DISABLED_RunAndWriteValues) {
   const char* cache_dir = std::getenv("SKELSEG_TEST_CACHE_DIR");
   const char* out = std::getenv("SKELSEG_TEST_CACHE_OUT");
   if (!cache_dir || !out) GTEST_SKIP() << "run by ConcurrentRunnerProcessesAgree";
@@ -360,7 +361,7 @@ TEST(PipelineCache, ConcurrentRunnerProcessesAgree) {
   fs::path self = fs::read_symlink("/proc/self/exe");
   std::string child = "SKELSEG_TEST_CACHE_DIR='" + dir.path().string() + "' SKELSEG_TEST_CACHE_OUT='" +
                       (dir / "out").string() + "' '" + self.string() +
-                      "' --gtest_filter=PipelineCacheChild.RunAndWriteValues";
+                      "' --gtest_also_run_disabled_tests --gtest_filter=PipelineCacheChild.DISABLED_RunAndWriteValues";
   auto res = skelseg::testing::run_shell(child + " & a=$!; " + child + " & b=$!; wait $a && wait $b");
   ASSERT_EQ(res.exit_code, 0) << res.output;
   std::vector<json> outs;
