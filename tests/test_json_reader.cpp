@@ -3,19 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "skelseg/core/error.h"
+#include "support/testing.h"
 
 using skelseg::InputError;
 using skelseg::JsonRef;
 
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using skelseg::testing::error_of;
 }  // namespace
 
 TEST(JsonReader, NamesFileAndPointerOfBadField) {

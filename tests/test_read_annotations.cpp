@@ -20,14 +20,7 @@ using skelseg::testing::write_text;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using skelseg::testing::error_of;
 
 // [[name, parent], ...]: built explicitly, as nlohmann reads {{"a", x}, ...} as an object.
 json tree(const std::vector<std::pair<std::string, json>>& entries) {

@@ -23,14 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using skelseg::testing::error_of;
 
 void write_png(const fs::path& path, const cv::Mat& image) {
   fs::create_directories(path.parent_path());

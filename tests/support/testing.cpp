@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "skelseg/core/error.h"
+
 namespace skelseg::testing {
 
 namespace fs = std::filesystem;
@@ -65,6 +67,15 @@ fs::path shared_dir() {
   const char* env = std::getenv("SKELSEG_SHARED_DIR");
   if (env && *env) return env;
   return fs::weakly_canonical(fs::path(SKELSEG_SHARED_DIR));
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const skelseg::InputError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 void write_text(const fs::path& path, const std::string& text) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ CommandResult run_shell(const std::string& command);
 std::filesystem::path shared_dir();
 std::filesystem::path repo_dir();
 std::filesystem::path skelseg_binary();
+
+// The what() of the InputError that f throws, or "no error" (other exceptions escape).
+std::string error_of(const std::function<void()>& f);
 
 void write_text(const std::filesystem::path& path, const std::string& text);
 std::string read_text(const std::filesystem::path& path);
