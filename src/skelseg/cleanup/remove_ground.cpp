@@ -20,12 +20,14 @@ GroundRemoval remove_ground(const TsdfVolume& volume, const Eigen::Isometry3d& w
   const ModelAlignedGrid aligned = model_aligned_grid(g, world_to_model);
   GroundRemoval r;
   r.cut_height = options.margin_voxels * g.voxel_size;
-  // Layer j is ground when bottom_y + (j + 0.5) vs <= h.
-  const double last = std::floor((r.cut_height - aligned.bottom_y) / g.voxel_size - 0.5);
+  // Layer j is ground when bottom_y + (j + 0.5) vs <= h, "at" with a 1e-9 voxel slack
+  // so that a centre exactly on the cut does not depend on rounding.
+  const double h = r.cut_height + 1e-9 * g.voxel_size;
+  const double last = std::floor((h - aligned.bottom_y) / g.voxel_size - 0.5);
   r.ground_layers = static_cast<int>(std::clamp(last + 1.0, 0.0, static_cast<double>(g.dims.y())));
   // Guard the floor() against rounding: the definition is the layer's own centre.
-  while (r.ground_layers < g.dims.y() && aligned.layer_y(r.ground_layers) <= r.cut_height) ++r.ground_layers;
-  while (r.ground_layers > 0 && aligned.layer_y(r.ground_layers - 1) > r.cut_height) --r.ground_layers;
+  while (r.ground_layers < g.dims.y() && aligned.layer_y(r.ground_layers) <= h) ++r.ground_layers;
+  while (r.ground_layers > 0 && aligned.layer_y(r.ground_layers - 1) > h) --r.ground_layers;
 
   const size_t nx = g.dims.x(), ny = g.dims.y();
   r.removed = size_t(r.ground_layers) * nx * size_t(g.dims.z());

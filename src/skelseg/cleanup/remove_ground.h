@@ -4,7 +4,7 @@
 // In : the volume (its grid must be aligned: grid y = the model's up, see
 //      model_aligned_grid.h), world_to_model (the ground plane is y_model = 0), options.
 // Out: GroundRemoval: every voxel whose centre is at or below the cut height
-//      h = margin_voxels * voxel_size (model y, m) is ground; as the grid is aligned
+//      h = margin_voxels * voxel_size (model y, m; "at" within 1e-9 voxel) is ground; as the grid is aligned
 //      these are whole layers, j < ground_layers. Ground voxels are exterior and
 //      transparent for the visibility rays (classify_visibility.h). Nothing is
 //      edited: the cleaned signed field is built by clean_volume.h.

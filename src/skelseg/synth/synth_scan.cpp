@@ -13,9 +13,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "skelseg/core/error.h"
+#include "skelseg/synth/choose_artifact_blobs.h"
 #include "skelseg/synth/choose_ground_clicks.h"
 #include "skelseg/synth/choose_node_clicks.h"
 #include "skelseg/synth/depth_noise.h"
+#include "skelseg/synth/inject_artifact_depth.h"
 #include "skelseg/synth/render_depth.h"
 #include "skelseg/synth/ring_cameras.h"
 #include "skelseg/synth/sample_surface.h"
@@ -54,6 +56,7 @@ void check_options(const SynthOptions& o) {
   check_range("ground_click_frames", o.ground_click_frames, 2, 8);
   check_range("ground_clicks_per_frame", o.ground_clicks_per_frame, 1, 8);
   check_range("surface_candidates", o.surface_candidates, 1000, 1000000);
+  check_range("internal_artifacts", o.internal_artifacts, 0, 8);
 }
 
 // The model-to-world transform: tilt about a seed-chosen, mostly horizontal axis
@@ -131,6 +134,9 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   noise.enabled = o.noise;
   noise.sigma_at_half_m = o.depth_sigma_at_half_m;
 
+  const std::vector<ArtifactBlob> blobs =
+      choose_artifact_blobs(model, o.internal_artifacts, o.cameras, stream_key(o.seed, {0x424C4F42}));
+
   std::vector<int> ground_frames;
   for (int k = 0; k < o.ground_click_frames; ++k) ground_frames.push_back(k * o.cameras / o.ground_click_frames);
   std::vector<std::vector<Click>> ground_clicks(cams.size());
@@ -138,7 +144,8 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
 
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cams.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t f = r.begin(); f < r.end(); ++f) {
-      const RenderedView view = render_depth(model, K, cams[f].camera_to_model);
+      RenderedView view = render_depth(model, K, cams[f].camera_to_model);
+      inject_artifact_depth(view, blobs, K, cams[f].camera_to_model, static_cast<int>(f));
       const cv::Mat depth = depth_noise(view, noise, stream_key(o.seed, {0x4E4F4953, f}));
       cv::Mat bgr;
       cv::cvtColor(view.color, bgr, cv::COLOR_RGB2BGR);  // OpenCV writes BGR

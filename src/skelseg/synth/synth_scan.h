@@ -37,6 +37,11 @@ struct SynthOptions {
   int ground_click_frames = 3;           // 2..8 frames with ground clicks
   int ground_clicks_per_frame = 2;       // 1..8
   int surface_candidates = 60000;        // 1000..1000000 truth surface samples drawn (about half are kept)
+  // 0..8 spurious closed surfaces inside the toy (paper Fig. 2b): blobs deep inside
+  // that a few frames' depth reports instead of the toy's surface, so the fused TSDF
+  // has inner zero level sets (see choose_artifact_blobs.h, inject_artifact_depth.h).
+  // 0 leaves every file exactly as without the option.
+  int internal_artifacts = 0;
 };
 
 struct SynthResult {
