@@ -1,7 +1,9 @@
 #include "skelseg/cleanup/register_cleanup_stages.h"
 
 #include "skelseg/cleanup/ground_plane_from_annotations.h"
+#include "skelseg/core/byte_buffer.h"
 #include "skelseg/core/json_geometry.h"
+#include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/io/artifact_types.h"
 
@@ -24,8 +26,86 @@ GroundPlane ArtifactTraits<GroundPlane>::deserialize(const std::string& bytes) {
   return p;
 }
 
+namespace {
+nlohmann::json counts_json(const CleanCounts& c) {
+  return {{"ground_removed", c.ground_removed},
+          {"ground_removed_occupied", c.ground_removed_occupied},
+          {"interior_artifacts_removed", c.interior_artifacts_removed},
+          {"filled_unobserved", c.filled_unobserved},
+          {"filled", c.filled},
+          {"solid", c.solid},
+          {"bottom_cap", c.bottom_cap}};
+}
+}  // namespace
+
+std::string ArtifactTraits<CleanVolume>::serialize(const CleanVolume& v) {
+  ByteWriter w("SKCLEAN1");
+  w.json({{"grid", json_of(v.grid)},
+          {"truncation", v.truncation},
+          {"cut_height", v.cut_height},
+          {"ground_layers", v.ground_layers},
+          {"counts", counts_json(v.counts)}});
+  w.array(v.sdf);
+  w.array(v.solid);
+  w.array(v.color);
+  w.array(v.color_weight);
+  return w.take();
+}
+
+CleanVolume ArtifactTraits<CleanVolume>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKCLEAN1", "cache");
+  nlohmann::json h = r.json();
+  CleanVolume v;
+  v.grid = volume_grid_of(h.at("grid"));
+  v.truncation = h.at("truncation").get<float>();
+  v.cut_height = h.at("cut_height").get<double>();
+  v.ground_layers = h.at("ground_layers").get<int>();
+  const nlohmann::json& c = h.at("counts");
+  v.counts.ground_removed = c.at("ground_removed").get<size_t>();
+  v.counts.ground_removed_occupied = c.at("ground_removed_occupied").get<size_t>();
+  v.counts.interior_artifacts_removed = c.at("interior_artifacts_removed").get<size_t>();
+  v.counts.filled_unobserved = c.at("filled_unobserved").get<size_t>();
+  v.counts.filled = c.at("filled").get<size_t>();
+  v.counts.solid = c.at("solid").get<size_t>();
+  v.counts.bottom_cap = c.at("bottom_cap").get<size_t>();
+  const size_t n = v.grid.count();
+  v.sdf = r.array<float>(n);
+  v.solid = r.array<uint8_t>(n);
+  v.color = r.array<uint8_t>(3 * n);
+  v.color_weight = r.array<float>(n);
+  r.finish();
+  return v;
+}
+
 void register_cleanup_stages(StageRegistry& registry) {
   registry.add_type<GroundPlane>();
+  registry.add_type<CleanVolume>();
+  {
+    Stage s;
+    s.name = "clean_volume";
+    s.version = 1;
+    s.options_section = "cleanup";
+    CleanVolumeOptions d;
+    s.default_options = {{"ground_margin_voxels", d.ground_margin_voxels},
+                         {"surface_epsilon_voxels", d.surface_epsilon_voxels}};
+    s.inputs = {{"tsdf", artifact_type<TsdfVolume>()}, {"frame", artifact_type<ModelFrame>()}};
+    s.output_type = artifact_type<CleanVolume>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      JsonRef j(o, "config", "/cleanup");
+      CleanVolumeOptions options;
+      options.ground_margin_voxels = j["ground_margin_voxels"].non_negative();
+      options.surface_epsilon_voxels = j["surface_epsilon_voxels"].positive();
+      try {
+        options.check();
+      } catch (const InputError& e) {
+        throw InputError("config", "/cleanup/" + e.field(), e.message());
+      }
+      CleanVolume clean = clean_volume(in.value<TsdfVolume>("tsdf"), in.value<ModelFrame>("frame").world_to_model, options);
+      nlohmann::json counts = counts_json(clean.counts);
+      return StageResult{make_artifact(std::move(clean)), counts};
+    };
+    registry.add(std::move(s));
+  }
   Stage s;
   s.name = "fit_ground_plane";
   s.version = 1;

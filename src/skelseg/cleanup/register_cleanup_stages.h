@@ -6,8 +6,16 @@
 //     4.0 (a click without depth takes the nearest depth within this radius),
 //     max_ransac_iterations 1000.
 //   Counts: points, inliers, rejected.
+// clean_volume (options section "cleanup", version 1)
+//   In : tsdf (the fused TsdfVolume in the model-aligned grid), frame (ModelFrame).
+//   Out: clean_volume (CleanVolume: the cleaned signed volume, negative inside, and the
+//   solid voxel set; see clean_volume.h).
+//   Options: ground_margin_voxels 1.0, surface_epsilon_voxels 0.05.
+//   Counts: ground_removed, ground_removed_occupied, interior_artifacts_removed,
+//   filled_unobserved, filled, solid, bottom_cap.
 #pragma once
 
+#include "skelseg/cleanup/clean_volume.h"
 #include "skelseg/cleanup/fit_ground_plane.h"
 #include "skelseg/pipeline/artifact.h"
 #include "skelseg/pipeline/stage_registry.h"
@@ -19,6 +27,13 @@ struct ArtifactTraits<GroundPlane> {
   static constexpr const char* type = "ground_plane";
   static std::string serialize(const GroundPlane& plane);
   static GroundPlane deserialize(const std::string& bytes);
+};
+
+template <>
+struct ArtifactTraits<CleanVolume> {
+  static constexpr const char* type = "clean_volume";
+  static std::string serialize(const CleanVolume& volume);
+  static CleanVolume deserialize(const std::string& bytes);
 };
 
 void register_cleanup_stages(StageRegistry& registry);
