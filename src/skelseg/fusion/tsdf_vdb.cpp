@@ -8,11 +8,14 @@
 #include <openvdb/io/Stream.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <cstring>
 #include <random>
 #include <sstream>
 #include <vector>
 
+#include "skelseg/core/digest.h"
 #include "skelseg/core/error.h"
 
 namespace skelseg {
@@ -198,6 +201,34 @@ TsdfVolume tsdf_from_vdb(const openvdb::GridPtrVec& grids, const std::string& so
   return volume;
 }
 
+namespace {
+// OpenVDB stamps every file it writes with a random UUID (header bytes 21..56, as text),
+// so two writes of the same volume would differ. Replacing it with a UUID made from the
+// digest of the rest of the file makes the output a function of the volume alone
+// (byte-identical reruns, content-addressable outputs); identical content, identical id.
+void make_file_uuid_deterministic(const std::filesystem::path& path) {
+  constexpr std::streamoff kUuidOffset = 8 + 4 + 4 + 4 + 1;  // magic, file version, library version, offsets flag
+  constexpr size_t kUuidLength = 36;
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const size_t end = size_t(kUuidOffset) + kUuidLength;
+  if (!file || bytes.size() < end) throw InternalError("cannot reread " + path.string());
+  const std::string old = bytes.substr(size_t(kUuidOffset), kUuidLength);
+  if (old[8] != '-' || old[13] != '-' || old[18] != '-' || old[23] != '-') {
+    throw InternalError("unexpected OpenVDB header layout in " + path.string());
+  }
+  std::string hex = digest_of(bytes.data() + end, bytes.size() - end);  // 32 hex characters
+  hex[12] = '4';  // RFC 4122 version 4 layout, as OpenVDB's own UUIDs
+  const std::string uuid =
+      hex.substr(0, 8) + "-" + hex.substr(8, 4) + "-" + hex.substr(12, 4) + "-" + hex.substr(16, 4) + "-" + hex.substr(20, 12);
+  file.clear();
+  file.seekp(kUuidOffset);
+  file.write(uuid.data(), std::streamsize(uuid.size()));
+  file.close();
+  if (!file) throw InternalError("cannot write " + path.string());
+}
+}  // namespace
+
 void write_tsdf_vdb(const std::filesystem::path& path, const TsdfVolume& volume) {
   const openvdb::GridPtrVec grids = tsdf_to_vdb(volume);
   const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
@@ -209,6 +240,7 @@ void write_tsdf_vdb(const std::filesystem::path& path, const TsdfVolume& volume)
     openvdb::io::File file(temp.string());
     file.write(grids);
     file.close();
+    make_file_uuid_deterministic(temp);
     // Flush to disk before the rename makes the file visible under its final name.
     const int fd = ::open(temp.c_str(), O_RDONLY);
     if (fd < 0 || ::fsync(fd) != 0) {
