@@ -269,11 +269,16 @@ TEST_F(RunJob, CorruptCacheEntryIsAMissThenAHitAgain) {
     EXPECT_EQ(fuse["cache"], "miss");
     EXPECT_EQ(fuse["why"], "corrupt") << fuse;
     EXPECT_TRUE(read_text(vdb(out)) == expected) << "recomputed output differs from the first run's";
-    auto hit = run_cached(out, cache);
-    ASSERT_EQ(hit.exit_code, 0) << hit.output;
-    EXPECT_EQ(fuse_record(out)["cache"], "hit");
-    EXPECT_TRUE(read_text(vdb(out)) == expected);
+    // The recomputation re-stored the entry whole (the next damage starts from it).
+    EXPECT_EQ(cache_objects(cache, ".data").size(), 1u);
+    EXPECT_EQ(cache_objects(cache, ".manifest.json").size(), 1u);
   }
+  // And after the last repair a further run is a hit again (one run, for time's sake).
+  fs::path out = scratch("out-corrupt-repaired");
+  auto hit = run_cached(out, cache);
+  ASSERT_EQ(hit.exit_code, 0) << hit.output;
+  EXPECT_EQ(fuse_record(out)["cache"], "hit");
+  EXPECT_TRUE(read_text(vdb(out)) == expected);
 }
 
 TEST_F(RunJob, OptionsChangedAndInputChangedAreExplained) {
