@@ -239,25 +239,34 @@ TEST_F(RunJob, CorruptCacheEntryIsAMissThenAHitAgain) {
     const char* what;
     std::function<void(const fs::path& cache)> apply;
   };
-  auto only = [](const std::vector<fs::path>& files) {
-    EXPECT_EQ(files.size(), 1u);
-    return files.at(0);
+  // The fuse stage's entry (the pipeline has other stages; their entries stay intact).
+  auto fuse_entries = [](const fs::path& c) {
+    std::vector<fs::path> out;
+    for (const fs::path& m : cache_objects(c, ".manifest.json"))
+      if (nlohmann::json::parse(read_text(m)).value("type", "") == "tsdf_volume") out.push_back(m);
+    return out;
+  };
+  auto fuse_entry = [&](const fs::path& c, const std::string& suffix) {
+    std::vector<fs::path> manifests = fuse_entries(c);
+    EXPECT_EQ(manifests.size(), 1u);
+    std::string m = manifests.at(0).string();
+    return fs::path(m.substr(0, m.size() - std::string(".manifest.json").size()) + suffix);
   };
   const std::vector<Damage> damages = {
       {"flipped data byte",
        [&](const fs::path& c) {
-         fs::path data = only(cache_objects(c, ".data"));
+         fs::path data = fuse_entry(c, ".data");
          std::string bytes = read_text(data);
          bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
          write_text(data, bytes);
        }},
       {"truncated data",
        [&](const fs::path& c) {
-         fs::path data = only(cache_objects(c, ".data"));
+         fs::path data = fuse_entry(c, ".data");
          fs::resize_file(data, fs::file_size(data) / 3);
        }},
-      {"garbled manifest", [&](const fs::path& c) { write_text(only(cache_objects(c, ".manifest.json")), "{\"key\": 12,"); }},
-      {"deleted manifest", [&](const fs::path& c) { fs::remove(only(cache_objects(c, ".manifest.json"))); }},
+      {"garbled manifest", [&](const fs::path& c) { write_text(fuse_entry(c, ".manifest.json"), "{\"key\": 12,"); }},
+      {"deleted manifest", [&](const fs::path& c) { fs::remove(fuse_entry(c, ".manifest.json")); }},
   };
   for (const auto& d : damages) {
     SCOPED_TRACE(d.what);
@@ -270,8 +279,8 @@ TEST_F(RunJob, CorruptCacheEntryIsAMissThenAHitAgain) {
     EXPECT_EQ(fuse["why"], "corrupt") << fuse;
     EXPECT_TRUE(read_text(vdb(out)) == expected) << "recomputed output differs from the first run's";
     // The recomputation re-stored the entry whole (the next damage starts from it).
-    EXPECT_EQ(cache_objects(cache, ".data").size(), 1u);
-    EXPECT_EQ(cache_objects(cache, ".manifest.json").size(), 1u);
+    EXPECT_EQ(fuse_entries(cache).size(), 1u);
+    EXPECT_TRUE(fs::exists(fuse_entry(cache, ".data")));
   }
   // And after the last repair a further run is a hit again (one run, for time's sake).
   fs::path out = scratch("out-corrupt-repaired");
