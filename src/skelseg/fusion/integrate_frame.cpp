@@ -12,6 +12,14 @@
 
 #include "skelseg/core/error.h"
 
+// An AVX2 row kernel, chosen at run time (the portable build targets baseline x86-64).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SKELSEG_FUSION_AVX2 1
+#include <immintrin.h>
+#else
+#define SKELSEG_FUSION_AVX2 0
+#endif
+
 namespace skelseg {
 
 void FuseOptions::check() const {
@@ -87,13 +95,16 @@ bool model_pixel(const Intrinsics& in, const Eigen::Vector3d& p, int* x, int* y)
   return true;
 }
 
-// The depth image with invalid pixels replaced by -inf, and the maximum valid depth of
-// every kTile x kTile tile (-inf when the tile has none), for conservative block culling.
+// The depth image with invalid pixels replaced by -inf (plus one -inf sentinel after the
+// last pixel, which lanes that project nowhere read, so the voxel loop needs no branch),
+// and the maximum valid depth of every kTile x kTile tile (-inf when the tile has none),
+// for conservative block culling.
 struct CleanDepth {
   int width = 0, height = 0, tiles_x = 0, tiles_y = 0;
   std::vector<float> depth, tile_max;
   std::vector<float> tile_min;  // the minimum over all pixels, -inf when any is invalid
   float max_valid = kNoDepth;
+  size_t sentinel() const { return size_t(width) * height; }
 };
 
 CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
@@ -102,7 +113,8 @@ CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
   c.height = depth_m.rows;
   c.tiles_x = (c.width + kTile - 1) / kTile;
   c.tiles_y = (c.height + kTile - 1) / kTile;
-  c.depth.resize(size_t(c.width) * c.height);
+  c.depth.resize(size_t(c.width) * c.height + 1);
+  c.depth.back() = kNoDepth;
   c.tile_max.assign(size_t(c.tiles_x) * c.tiles_y, kNoDepth);
   c.tile_min.assign(size_t(c.tiles_x) * c.tiles_y, std::numeric_limits<float>::infinity());
   const float lo = float(options.min_depth), hi = float(options.max_depth);
@@ -114,10 +126,16 @@ CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
       float* out = &c.depth[size_t(y) * c.width];
       for (int x = 0; x < c.width; ++x) {
         const float d = in[x];
-        const bool valid = d >= lo && d <= hi;  // false for NaN
-        out[x] = valid ? d : kNoDepth;
-        if (valid) tile_max[x / kTile] = std::max(tile_max[x / kTile], d);
-        tile_min[x / kTile] = std::min(tile_min[x / kTile], out[x]);
+        out[x] = d >= lo && d <= hi ? d : kNoDepth;  // false for NaN
+      }
+      // Per tile: branch-free min/max over its pixels (invalid = -inf takes no max).
+      for (int tx = 0; tx < c.tiles_x; ++tx) {
+        float mx = tile_max[tx], mn = tile_min[tx];
+        for (int x = tx * kTile; x < std::min(c.width, (tx + 1) * kTile); ++x) {
+          mx = std::max(mx, out[x]);
+          mn = std::min(mn, out[x]);
+        }
+        tile_max[tx] = mx, tile_min[tx] = mn;
       }
     }
   });
@@ -128,40 +146,175 @@ CleanDepth clean_depth(const cv::Mat& depth_m, const FuseOptions& options) {
 // 1 where a depth silhouette (a valid pixel with a 4-neighbour that is invalid or more than
 // `jump` away) lies within `margin` pixels (Chebyshev), else 0. Colour seen near a
 // silhouette often belongs to the background (the colour camera sits elsewhere, pixels
-// straddle the edge), so such observations do not colour voxels.
-std::vector<uint8_t> silhouette_mask(const CleanDepth& c, float jump, int margin) {
+// straddle the edge), so such observations do not colour voxels. O(pixels * margin), in
+// branch-free row passes the compiler vectorises: edges, then a max filter along x, then
+// one along y (a Chebyshev dilation is separable).
+std::vector<uint8_t> silhouette_mask(const CleanDepth& c, float jump, int margin_px) {
   const int w = c.width, h = c.height;
-  std::vector<uint8_t> edge(size_t(w) * h, 0), rows(size_t(w) * h, 0), mask(size_t(w) * h, 0);
-  auto far = [&](float a, float b) { return !(std::abs(a - b) <= jump); };  // true for -inf
-  tbb::parallel_for(0, h, [&](int y) {
-    const float* d = &c.depth[size_t(y) * w];
-    uint8_t* e = &edge[size_t(y) * w];
-    for (int x = 0; x < w; ++x) {
-      if (d[x] == kNoDepth) continue;
-      e[x] = (x > 0 && far(d[x], d[x - 1])) || (x + 1 < w && far(d[x], d[x + 1])) ||
-             (y > 0 && far(d[x], d[x - w])) || (y + 1 < h && far(d[x], d[x + w]));
+  std::vector<uint8_t> rows(size_t(w) * h), mask(size_t(w) * h);
+  // far(a, b) is true when b is invalid (-inf) or more than jump away from a.
+  auto far = [jump](float a, float b) { return !(std::abs(a - b) <= jump); };
+  // Each lambda copies what it reads into locals: its byte stores could alias anything
+  // reached through the closure, which would stop the compiler from vectorising.
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+    const int w = c.width, h = c.height, margin = margin_px;
+    const float* const depth = c.depth.data();
+    uint8_t* const rows_out = rows.data();
+    std::vector<uint8_t> edge(size_t(w) + 2 * margin, 0);  // padded by margin on both sides
+    for (int y = r.begin(); y != r.end(); ++y) {
+      const float* d = depth + size_t(y) * w;
+      // A missing neighbour (image border) is never far: compare with the pixel itself.
+      const float* up = y > 0 ? d - w : d;
+      const float* down = y + 1 < h ? d + w : d;
+      uint8_t* e = edge.data() + margin;
+      for (int x = 1; x + 1 < w; ++x)
+        e[x] = (d[x] != kNoDepth) & (far(d[x], d[x - 1]) | far(d[x], d[x + 1]) |
+                                     far(d[x], up[x]) | far(d[x], down[x]));
+      for (int x : {0, w - 1}) {
+        if (x < 0) continue;
+        const float left = x > 0 ? d[x - 1] : d[x], right = x + 1 < w ? d[x + 1] : d[x];
+        e[x] = (d[x] != kNoDepth) &&
+               (far(d[x], left) || far(d[x], right) || far(d[x], up[x]) || far(d[x], down[x]));
+      }
+      uint8_t* out = rows_out + size_t(y) * w;
+      for (int x = 0; x < w; ++x) out[x] = 0;
+      for (int dx = -margin; dx <= margin; ++dx)
+        for (int x = 0; x < w; ++x) out[x] |= e[x + dx];  // the padding is 0
     }
   });
-  tbb::parallel_for(0, h, [&](int y) {  // dilate along x
-    const uint8_t* e = &edge[size_t(y) * w];
-    uint8_t* r = &rows[size_t(y) * w];
-    int last_edge = -1 - 2 * margin;  // x of the latest edge at or before x + margin
-    for (int x = 0; x < std::min(w, margin); ++x)
-      if (e[x]) last_edge = x;
-    for (int x = 0; x < w; ++x) {
-      if (x + margin < w && e[x + margin]) last_edge = x + margin;
-      r[x] = last_edge >= x - margin;
-    }
-  });
-  tbb::parallel_for(0, h, [&](int y) {  // dilate along y
-    uint8_t* m = &mask[size_t(y) * w];
-    for (int yy = std::max(0, y - margin); yy <= std::min(h - 1, y + margin); ++yy) {
-      const uint8_t* r = &rows[size_t(yy) * w];
-      for (int x = 0; x < w; ++x) m[x] |= r[x];
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+    const int w = c.width, h = c.height, margin = margin_px;
+    const uint8_t* const rows_in = rows.data();
+    uint8_t* const mask_out = mask.data();
+    for (int y = r.begin(); y != r.end(); ++y) {
+      uint8_t* m = mask_out + size_t(y) * w;
+      for (int x = 0; x < w; ++x) m[x] = 0;
+      for (int yy = std::max(0, y - margin); yy <= std::min(h - 1, y + margin); ++yy) {
+        const uint8_t* row = rows_in + size_t(yy) * w;
+        for (int x = 0; x < w; ++x) m[x] |= row[x];
+      }
     }
   });
   return mask;
 }
+
+// One row of up to kBlock voxels along x, seen by a pinhole depth camera: voxel l of the
+// row sits at (rx, ry, rz) + (lo_x + l) * (dix, diy, diz) in the camera frame.
+struct RowKernel {
+  double rx, ry, rz, dix, diy, diz;      // m
+  double fx, fy, cx, cy, max_u, max_v;   // pixels
+  double trunc_m;
+  float trunc_f, cap;
+  int lo_x, width_px, sentinel;
+  const float* depth;  // cleaned, with the -inf sentinel at index `sentinel`
+};
+
+// Fuses lanes [0, n) of a row into tsdf t[] and weight w[] (the row's first voxel at index
+// 0); writes each lane's depth pixel (y * width + x, or the sentinel) to pixel[] and
+// returns a bit mask of the lanes observed within truncation (which may take colour).
+// Branch-free lane loops: every lane is projected (a lane that sees no pixel reads the
+// -inf sentinel, which observes nothing), then all lanes are updated with selects.
+unsigned fuse_row_scalar(const RowKernel& k, int n, float* t, float* w, int* pixel) {
+  double sdf[kBlock];
+  bool any = false;
+  for (int l = 0; l < n; ++l) {
+    const double fi = double(k.lo_x + l);
+    const double px = k.rx + fi * k.dix, py = k.ry + fi * k.diy, z = k.rz + fi * k.diz;
+    const double inv_z = 1.0 / z;
+    const double u = k.fx * px * inv_z + k.cx, v = k.fy * py * inv_z + k.cy;
+    const bool in = (z > 0) & (u >= -0.5) & (u < k.max_u) & (v >= -0.5) & (v < k.max_v);
+    // u, v >= -0.5 inside, so truncation rounds to the nearest pixel; outside lanes
+    // convert 0 (an out-of-range double to int would be undefined).
+    const int x = int((in ? u : 0.0) + 0.5), y = int((in ? v : 0.0) + 0.5);
+    pixel[l] = in ? y * k.width_px + x : k.sentinel;
+    sdf[l] = double(k.depth[pixel[l]]) - z;  // -inf where no data
+    any |= sdf[l] >= -k.trunc_m;
+  }
+  if (!any) return 0;
+  unsigned near_lanes = 0;
+  for (int l = 0; l < n; ++l) {
+    const bool observed_here = sdf[l] >= -k.trunc_m;
+    const bool near = sdf[l] < k.trunc_m;
+    const float observed = near ? float(sdf[l]) : k.trunc_f;
+    const float w_old = w[l], w_new = w_old + 1.0f;
+    const float old = t[l];
+    // An increment, so that free space seen as free space (observed == tsdf ==
+    // truncation, most voxels) stays exactly +truncation.
+    const float updated = old + (observed - old) / w_new;
+    t[l] = (observed_here & (observed != old)) ? updated : old;
+    w[l] = observed_here ? std::min(w_new, k.cap) : w_old;
+    near_lanes |= unsigned(observed_here & near) << l;
+  }
+  return near_lanes;
+}
+
+#if SKELSEG_FUSION_AVX2
+// fuse_row_scalar for a full row of 8 lanes in AVX2, the same IEEE operations in the same
+// order (no FMA), so it gives the same bits; used when the CPU has AVX2.
+__attribute__((target("avx2"))) unsigned fuse_row8_avx2(const RowKernel& k, float* t, float* w,
+                                                       int* pixel) {
+  static_assert(kBlock == 8, "the AVX2 row kernel handles 8 lanes");
+  __m128 observed_f[2];
+  __m256d sdf[2];
+  int obs_bits = 0, near_bits = 0;
+  for (int h = 0; h < 2; ++h) {
+    const double base = double(k.lo_x + 4 * h);
+    const __m256d fi = _mm256_add_pd(_mm256_set1_pd(base), _mm256_set_pd(3, 2, 1, 0));
+    const __m256d px = _mm256_add_pd(_mm256_set1_pd(k.rx), _mm256_mul_pd(fi, _mm256_set1_pd(k.dix)));
+    const __m256d py = _mm256_add_pd(_mm256_set1_pd(k.ry), _mm256_mul_pd(fi, _mm256_set1_pd(k.diy)));
+    const __m256d z = _mm256_add_pd(_mm256_set1_pd(k.rz), _mm256_mul_pd(fi, _mm256_set1_pd(k.diz)));
+    const __m256d inv_z = _mm256_div_pd(_mm256_set1_pd(1.0), z);
+    const __m256d u = _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(k.fx), px), inv_z),
+                                    _mm256_set1_pd(k.cx));
+    const __m256d v = _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(k.fy), py), inv_z),
+                                    _mm256_set1_pd(k.cy));
+    const __m256d half = _mm256_set1_pd(-0.5);
+    __m256d in = _mm256_cmp_pd(z, _mm256_setzero_pd(), _CMP_GT_OQ);
+    in = _mm256_and_pd(in, _mm256_cmp_pd(u, half, _CMP_GE_OQ));
+    in = _mm256_and_pd(in, _mm256_cmp_pd(u, _mm256_set1_pd(k.max_u), _CMP_LT_OQ));
+    in = _mm256_and_pd(in, _mm256_cmp_pd(v, half, _CMP_GE_OQ));
+    in = _mm256_and_pd(in, _mm256_cmp_pd(v, _mm256_set1_pd(k.max_v), _CMP_LT_OQ));
+    const __m256d plus_half = _mm256_set1_pd(0.5);
+    const __m128i x = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_and_pd(in, u), plus_half));
+    const __m128i y = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_and_pd(in, v), plus_half));
+    // The 64-bit lane masks, narrowed to 32-bit lanes.
+    const __m128i in32 = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+        _mm256_castpd_si256(in), _mm256_set_epi32(7, 5, 3, 1, 6, 4, 2, 0)));
+    const __m128i pix = _mm_blendv_epi8(
+        _mm_set1_epi32(k.sentinel),
+        _mm_add_epi32(_mm_mullo_epi32(y, _mm_set1_epi32(k.width_px)), x), in32);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(pixel + 4 * h), pix);
+    const __m256d d = _mm256_cvtps_pd(_mm_i32gather_ps(k.depth, pix, 4));
+    sdf[h] = _mm256_sub_pd(d, z);
+    const __m256d obs = _mm256_cmp_pd(sdf[h], _mm256_set1_pd(-k.trunc_m), _CMP_GE_OQ);
+    const __m256d near = _mm256_cmp_pd(sdf[h], _mm256_set1_pd(k.trunc_m), _CMP_LT_OQ);
+    obs_bits |= _mm256_movemask_pd(obs) << (4 * h);
+    near_bits |= _mm256_movemask_pd(_mm256_and_pd(obs, near)) << (4 * h);
+    // observed = near ? float(sdf) : trunc_f
+    observed_f[h] = _mm_blendv_ps(_mm_set1_ps(k.trunc_f), _mm256_cvtpd_ps(sdf[h]),
+                                  _mm_castsi128_ps(_mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+                                      _mm256_castpd_si256(near), _mm256_set_epi32(7, 5, 3, 1, 6, 4, 2, 0)))));
+  }
+  if (!obs_bits) return 0;
+  const __m256i bit = _mm256_set_epi32(128, 64, 32, 16, 8, 4, 2, 1);
+  const __m256 obs = _mm256_castsi256_ps(
+      _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(obs_bits), bit), bit));
+  const __m256 observed = _mm256_set_m128(observed_f[1], observed_f[0]);
+  const __m256 w_old = _mm256_loadu_ps(w), old = _mm256_loadu_ps(t);
+  const __m256 w_new = _mm256_add_ps(w_old, _mm256_set1_ps(1.0f));
+  const __m256 updated = _mm256_add_ps(old, _mm256_div_ps(_mm256_sub_ps(observed, old), w_new));
+  const __m256 change = _mm256_and_ps(obs, _mm256_cmp_ps(observed, old, _CMP_NEQ_UQ));
+  _mm256_storeu_ps(t, _mm256_blendv_ps(old, updated, change));
+  // std::min(w_new, cap) is (cap < w_new ? cap : w_new): _mm256_min_ps(cap, w_new).
+  _mm256_storeu_ps(w, _mm256_blendv_ps(w_old, _mm256_min_ps(_mm256_set1_ps(k.cap), w_new), obs));
+  return unsigned(near_bits);
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
 
 void check_image(const cv::Mat& image, int type, const Intrinsics& in, const char* field,
                  const char* type_name) {
@@ -288,12 +441,13 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
       for (int k = lo.z(); k < hi.z(); ++k)
         for (int j = lo.y(); j < hi.y(); ++j) {
           const size_t row_index = grid.index(0, j, k);
-          for (int i = lo.x(); i < hi.x(); ++i) {
-            const size_t v = row_index + i;
-            const float w_new = weight_out[v] + 1.0f;
-            weight_out[v] = std::min(w_new, cap);
-            const float old = tsdf_out[v];
-            if (old != trunc_f) tsdf_out[v] = old + (trunc_f - old) / w_new;
+          float* const t = tsdf_out + row_index;
+          float* const w = weight_out + row_index;
+          for (int i = lo.x(); i < hi.x(); ++i) {  // a select, not a branch: vectorises
+            const float w_new = w[i] + 1.0f;
+            w[i] = std::min(w_new, cap);
+            const float old = t[i];
+            t[i] = old != trunc_f ? old + (trunc_f - old) / w_new : old;
           }
         }
       return;
@@ -309,7 +463,55 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
     const double trunc_m = trunc;
     const float trunc_f = float(trunc), cap = max_weight;
     const Eigen::Vector3d di = to_camera.di;
-    const bool fast = depth_pinhole;
+    // Colour of voxel v (index (i, j, k)) from the observation at depth pixel (x, y), which
+    // lies within truncation of the voxel: the rarer near-surface case, kept scalar.
+    auto fuse_color = [&](size_t v, int x, int y, int i, int j, int k) {
+      if (no_color && no_color[size_t(y) * depth_width + x]) return;
+      if (!registered) {
+        const Eigen::Vector3d q = to_color.row(j, k) + double(i) * to_color.di;
+        if (color_pinhole ? !color_cam.pixel(q, &x, &y) : !model_pixel(color_intrinsics, q, &x, &y))
+          return;
+      }
+      const uint8_t* rgb = color_pixels + size_t(y) * color_step + size_t(x) * 3;
+      uint8_t* out = color + 3 * v;
+      const float cw = color_weight[v], cw_new = cw + 1.0f;
+      for (int c = 0; c < 3; ++c)
+        out[c] = uint8_t((float(out[c]) * cw + float(rgb[c])) / cw_new + 0.5f);
+      color_weight[v] = std::min(cw_new, cap);
+    };
+    if (depth_pinhole) {
+      // The fast path: rows of up to kBlock voxels along x through the row kernels, then
+      // colour for the lanes observed near the surface (the rarer case, scalar).
+      const int n = hi.x() - lo.x();
+#if SKELSEG_FUSION_AVX2
+      const bool avx2 = n == kBlock && cpu_has_avx2();
+#endif
+      RowKernel kernel{0, 0, 0, di.x(), di.y(), di.z(), fx, fy, cx, cy, max_u, max_v, trunc_m,
+                       trunc_f, cap, lo.x(), depth.width, int(depth.sentinel()), depth_in};
+      int pixel[kBlock];
+      for (int k = lo.z(); k < hi.z(); ++k) {
+        for (int j = lo.y(); j < hi.y(); ++j) {
+          const Eigen::Vector3d row = to_camera.row(j, k);
+          kernel.rx = row.x(), kernel.ry = row.y(), kernel.rz = row.z();
+          const size_t first = grid.index(lo.x(), j, k);
+          unsigned near_lanes;
+#if SKELSEG_FUSION_AVX2
+          if (avx2)
+            near_lanes = fuse_row8_avx2(kernel, tsdf_out + first, weight_out + first, pixel);
+          else
+#endif
+            near_lanes = fuse_row_scalar(kernel, n, tsdf_out + first, weight_out + first, pixel);
+          // Only an observation near the surface sees this voxel's colour: in free space
+          // the pixel shows a surface farther than truncation (at a silhouette, the floor).
+          if (!use_color) continue;
+          for (int l = 0; near_lanes; ++l, near_lanes >>= 1)
+            if (near_lanes & 1)
+              fuse_color(first + l, pixel[l] % depth.width, pixel[l] / depth.width, lo.x() + l, j, k);
+        }
+      }
+      return;
+    }
+    // The distorted-camera path: the camera model's projection voxel by voxel.
     for (int k = lo.z(); k < hi.z(); ++k) {
       for (int j = lo.y(); j < hi.y(); ++j) {
         const Eigen::Vector3d row = to_camera.row(j, k);
@@ -318,43 +520,17 @@ void integrate_frame(TsdfVolume& volume, const cv::Mat& depth_m, const Intrinsic
           const double px = row.x() + double(i) * di.x(), py = row.y() + double(i) * di.y(),
                        pz = row.z() + double(i) * di.z();
           int x, y;
-          if (fast) {
-            if (!(pz > 0)) continue;
-            const double inv_z = 1.0 / pz;
-            const double u = fx * px * inv_z + cx, v = fy * py * inv_z + cy;
-            if (!(u >= -0.5 && u < max_u && v >= -0.5 && v < max_v)) continue;
-            x = int(u + 0.5);  // u, v >= -0.5, so truncation rounds to the nearest pixel
-            y = int(v + 0.5);
-          } else if (!model_pixel(depth_intrinsics, Eigen::Vector3d(px, py, pz), &x, &y)) {
-            continue;
-          }
+          if (!model_pixel(depth_intrinsics, Eigen::Vector3d(px, py, pz), &x, &y)) continue;
           const double sdf = double(depth_in[size_t(y) * depth_width + x]) - pz;
           if (sdf < -trunc_m) continue;  // also no data (-inf)
           const size_t v = row_index + i;
           const float w = weight_out[v];
           const float w_new = w + 1.0f;
           weight_out[v] = std::min(w_new, cap);
-          // Written as an increment so that free space seen as free space (observed ==
-          // tsdf == truncation, most voxels) stays exactly +truncation without a division.
           const float observed = sdf < trunc_m ? float(sdf) : trunc_f;
           const float old = tsdf_out[v];
           if (observed != old) tsdf_out[v] = old + (observed - old) / w_new;
-          // Only an observation near the surface sees this voxel's colour: in free space
-          // the pixel shows a surface farther than truncation (at a silhouette, the floor).
-          if (!use_color || !(sdf < trunc_m)) continue;
-          if (no_color && no_color[size_t(y) * depth_width + x]) continue;
-          if (!registered) {
-            const Eigen::Vector3d q = to_color.row(j, k) + double(i) * to_color.di;
-            if (color_pinhole ? !color_cam.pixel(q, &x, &y)
-                              : !model_pixel(color_intrinsics, q, &x, &y))
-              continue;
-          }
-          const uint8_t* rgb = color_pixels + size_t(y) * color_step + size_t(x) * 3;
-          uint8_t* out = color + 3 * v;
-          const float cw = color_weight[v], cw_new = cw + 1.0f;
-          for (int c = 0; c < 3; ++c)
-            out[c] = uint8_t((float(out[c]) * cw + float(rgb[c])) / cw_new + 0.5f);
-          color_weight[v] = std::min(cw_new, cap);
+          if (use_color && sdf < trunc_m) fuse_color(v, x, y, i, j, k);
         }
       }
     }
