@@ -30,7 +30,10 @@
 // beyond the block get the free-space update (+truncation) without projecting each voxel.
 // Either way the result equals the brute-force loop over all voxels.
 // Lens distortion: when an intrinsics object has distortion, projection goes through
-// Intrinsics::project (a slower, unculled path); otherwise a fast pinhole path is used.
+// Intrinsics::project (a slower, unculled path); otherwise a fast pinhole path is used,
+// rows of 8 voxels at a time, in AVX2 when the CPU has it (chosen at run time) or in
+// branch-free scalar code otherwise: the same IEEE operations in the same order, so the
+// same bits on every x86-64 machine.
 //
 // Errors: a depth image of the wrong type or size, or a colour image of the wrong type
 // or size, throws InputError naming the image (field "depth" / "color"); the caller,
