@@ -1,0 +1,41 @@
+#include "skelseg/segment/assign_bones.h"
+
+#include <tbb/parallel_for.h>
+
+#include <limits>
+#include <stdexcept>
+
+namespace skelseg {
+
+BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances) {
+  BoneAssignment out;
+  const size_t nb = distances.size();
+  out.voxels_per_bone.assign(nb, 0);
+  if (nb == 0) return out;
+  const size_t n = distances[0].size();
+  for (const auto& d : distances)
+    if (d.size() != n)
+      throw std::invalid_argument("assign_bones: distance fields of different lengths");
+  out.bone.assign(n, -1);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t s = r.begin(); s != r.end(); ++s) {
+      float best = std::numeric_limits<float>::infinity();
+      int32_t best_bone = -1;
+      for (size_t b = 0; b < nb; ++b)
+        if (distances[b][s] < best) {  // strict: ties keep the lower bone
+          best = distances[b][s];
+          best_bone = static_cast<int32_t>(b);
+        }
+      out.bone[s] = best_bone;
+    }
+  });
+  for (const int32_t b : out.bone) {
+    if (b < 0)
+      ++out.unreachable;
+    else
+      ++out.voxels_per_bone[b];
+  }
+  return out;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,23 @@
+// Each solid voxel's bone (paper 5.2: "associate each voxel with the nearest bone").
+//
+// In : per bone, its distance field over the solid ids (bone_distances; all fields the
+//      same length, else std::invalid_argument).
+// Out: BoneAssignment: bone[s] = the bone of least distance at solid id s, ties to the
+//      lowest bone index; -1 where every field is +infinity (a part no seed reaches);
+//      `unreachable` counts those; voxels_per_bone counts the rest.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace skelseg {
+
+struct BoneAssignment {
+  std::vector<int32_t> bone;             // per solid id; -1 unreachable
+  int64_t unreachable = 0;               // voxels with bone -1
+  std::vector<int64_t> voxels_per_bone;  // per bone
+};
+
+BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances);
+
+}  // namespace skelseg

@@ -1,0 +1,146 @@
+// Bone assignment and cuts: the skeleton graph geodesic on the humanoid template, ties
+// and unreachable voxels in assignment, and a synthetic two-leg solid whose legs touch:
+// the contact faces between the legs (graph distance 3) are cut, faces between bones
+// that share a node are not, and cut masks agree on both sides of each face.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "distance_solids.h"
+#include "skelseg/distance/bone_distances.h"
+#include "skelseg/distance/bone_seeds.h"
+#include "skelseg/segment/assign_bones.h"
+#include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/segment/cut_edges.h"
+#include "skelseg/skeleton/skeleton_template.h"
+
+namespace {
+
+using namespace skelseg;
+using skelseg::testing::make_grid;
+using skelseg::testing::make_mask;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+int bone_of(const SkeletonTree& t, const std::string& parent, const std::string& child) {
+  const auto bones = t.bones();
+  for (size_t b = 0; b < bones.size(); ++b)
+    if (bones[b] == std::make_pair(t.index_of(parent), t.index_of(child))) return int(b);
+  return -1;
+}
+
+TEST(BoneGraphDistances, HumanoidTemplate) {
+  const SkeletonTree t = skeleton_template("humanoid");
+  const auto D = bone_graph_distances(t);
+  ASSERT_EQ(D.size(), 17u);
+  const int l_thigh = bone_of(t, "l_hip", "l_knee"), r_thigh = bone_of(t, "r_hip", "r_knee");
+  const int l_hipb = bone_of(t, "pelvis", "l_hip"), r_hipb = bone_of(t, "pelvis", "r_hip");
+  const int belly = bone_of(t, "pelvis", "spine"), l_upper = bone_of(t, "l_shoulder", "l_elbow");
+  const int l_fore = bone_of(t, "l_elbow", "l_wrist");
+  EXPECT_EQ(D[l_thigh][l_thigh], 0);
+  EXPECT_EQ(D[l_thigh][l_hipb], 1);  // parent/child
+  EXPECT_EQ(D[l_hipb][r_hipb], 1);   // siblings share the pelvis
+  EXPECT_EQ(D[l_hipb][belly], 1);
+  EXPECT_EQ(D[l_thigh][r_thigh], 3);
+  EXPECT_EQ(D[l_upper][belly], 3);
+  EXPECT_EQ(D[l_fore][belly], 4);
+  for (size_t a = 0; a < D.size(); ++a)
+    for (size_t b = 0; b < D.size(); ++b) EXPECT_EQ(D[a][b], D[b][a]);
+}
+
+TEST(AssignBones, NearestBoneTiesToLowestAndUnreachable) {
+  const std::vector<std::vector<float>> d = {{1, 2, kInf, 3}, {0.5f, 2, kInf, 4}, {2, 1, kInf, 3}};
+  const BoneAssignment a = assign_bones(d);
+  EXPECT_EQ(a.bone, (std::vector<int32_t>{1, 2, -1, 0}));
+  EXPECT_EQ(a.unreachable, 1);
+  EXPECT_EQ(a.voxels_per_bone, (std::vector<int64_t>{1, 1, 1}));
+  EXPECT_THROW(assign_bones({{1, 2}, {1}}), std::invalid_argument);
+}
+
+// Two legs: bars x in [4,12) and [12,20) touching at the x = 11|12 face, y in [0, 40),
+// joined by a hip block y in [40, 48). Tree: pelvis -> l_hip -> l_foot, pelvis -> r_hip
+// -> r_foot; bones 0 = pelvis->l_hip, 1 = l_hip->l_foot, 2 = pelvis->r_hip,
+// 3 = r_hip->r_foot. Legs (1, 3) are 3 apart; everything else at most 2.
+struct TwoLegs {
+  VolumeGrid grid = make_grid(24, 50, 8, 0.002);
+  SkeletonTree tree;
+  SolidIndex index;
+  BoneAssignment assignment;
+  std::vector<std::vector<int>> graph;
+  TwoLegs() {
+    tree.names = {"pelvis", "l_hip", "l_foot", "r_hip", "r_foot"};
+    tree.parent = {-1, 0, 1, 0, 3};
+    index = make_solid_index(grid, make_mask(grid, [](int i, int j, int k) {
+      return i >= 4 && i < 20 && j < 48 && k >= 0 && k < 8;
+    }));
+    auto at = [&](double i, double j) {
+      return Eigen::Vector3d((i + 0.5) * grid.voxel_size, (j + 0.5) * grid.voxel_size, 3.5 * grid.voxel_size);
+    };
+    const std::vector<Eigen::Vector3d> node = {at(11.5, 44), at(7.5, 38), at(7.5, 2), at(15.5, 38),
+                                               at(15.5, 2)};
+    const double r = 3.0 * grid.voxel_size;
+    std::vector<std::vector<int32_t>> seeds;
+    for (const auto& [p, c] : tree.bones()) {
+      const BoneSeeds s = bone_seeds(index, BoneShape(node[p], r, node[c], r));
+      EXPECT_FALSE(s.fallback);
+      seeds.push_back(s.voxels);
+    }
+    assignment = assign_bones(bone_distances(index, seeds));
+    graph = bone_graph_distances(tree);
+  }
+};
+
+TEST(CutEdges, TouchingLegsAreCutAndNeighbouringBonesAreNot) {
+  const TwoLegs legs;
+  ASSERT_EQ(legs.graph[1][3], 3);
+  ASSERT_EQ(legs.assignment.unreachable, 0);
+  const auto& bone = legs.assignment.bone;
+  const SolidIndex& idx = legs.index;
+  // Low in the legs every voxel belongs to its own leg.
+  for (int32_t s = 0; s < idx.size(); ++s) {
+    const Eigen::Vector3i v = idx.voxel(s);
+    if (v.y() < 30) {
+      EXPECT_EQ(bone[s], v.x() < 12 ? 1 : 3) << v.transpose();
+    }
+  }
+  const CutEdges cuts = cut_edges(idx, bone, legs.graph);
+  int64_t expected_cuts = 0;
+  for (int32_t s = 0; s < idx.size(); ++s)
+    for (int dir = 0; dir < 6; ++dir) {
+      const int32_t u = idx.neighbours[s][dir];
+      const bool cut = cuts.cut_mask[s] >> dir & 1;
+      if (u < 0) {
+        EXPECT_FALSE(cut);
+        continue;
+      }
+      EXPECT_EQ(cut, bool(cuts.cut_mask[u] >> (dir ^ 1) & 1));  // both sides agree
+      EXPECT_EQ(cut, legs.graph[bone[s]][bone[u]] >= 3);
+      expected_cuts += cut && (dir & 1);
+    }
+  EXPECT_EQ(cuts.cut_pairs, expected_cuts);
+  // Every contact face between the legs low down is cut; none inside a leg.
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < 30; ++j) {
+      EXPECT_TRUE(cuts.cut_mask[idx.find(11, j, k)] & (1 << 1)) << j << " " << k;
+      EXPECT_EQ(cuts.cut_mask[idx.find(8, j, k)], 0);
+    }
+  EXPECT_GE(cuts.cut_pairs, 30 * 8);
+  // Adjacent pairs: 16x48x8 box.
+  EXPECT_EQ(cuts.adjacent_pairs, int64_t(15) * 48 * 8 + 16 * 47 * 8 + 16 * 48 * 7);
+  // Threshold 4: legs stay fused.
+  CutEdgesOptions loose;
+  loose.threshold = 4;
+  EXPECT_EQ(cut_edges(idx, bone, legs.graph, loose).cut_pairs, 0);
+}
+
+TEST(CutEdges, UnreachableVoxelsAreNeverCut) {
+  const VolumeGrid g = make_grid(4, 1, 1, 0.01);
+  const SolidIndex idx = make_solid_index(g, std::vector<uint8_t>(4, 1));
+  const std::vector<std::vector<int>> graph = {{0, 5}, {5, 0}};
+  const CutEdges c = cut_edges(idx, {0, -1, 1, 0}, graph);
+  EXPECT_EQ(c.adjacent_pairs, 3);
+  EXPECT_EQ(c.cut_pairs, 1);  // only 2-3 (bones 1, 0); pairs touching -1 stay
+  EXPECT_EQ(c.cut_mask, (std::vector<uint8_t>{0, 0, 2, 1}));
+}
+
+}  // namespace

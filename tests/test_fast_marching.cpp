@@ -1,0 +1,168 @@
+// Fast marching against analytic distances: a plane front along a bar (exact), a point
+// source in a box (Euclidean; first order overestimates oblique directions, bounded
+// here, and far better than the 6-neighbour city block a Dijkstra search gives), an L
+// corridor (the geodesic bends around the inner corner), a U whose arms nearly touch
+// (the far tip is far), unreachable parts, and thread-count independence.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+#include "distance_solids.h"
+#include "skelseg/distance/bone_distances.h"
+#include "skelseg/distance/fast_marching.h"
+
+namespace {
+
+using namespace skelseg;
+using skelseg::testing::make_grid;
+using skelseg::testing::make_mask;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+TEST(SolidIndex, ListsSolidVoxelsInDenseOrderWithNeighbours) {
+  const VolumeGrid g = make_grid(5, 4, 3, 0.01);
+  const auto mask = make_mask(g, [](int i, int j, int k) { return (i + 2 * j + 3 * k) % 4 != 0; });
+  const SolidIndex idx = make_solid_index(g, mask);
+  int64_t count = 0;
+  for (auto m : mask) count += m;
+  ASSERT_EQ(idx.size(), count);
+  for (int32_t s = 1; s < idx.size(); ++s) EXPECT_LT(idx.dense[s - 1], idx.dense[s]);
+  const int off[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+  for (int32_t s = 0; s < idx.size(); ++s) {
+    const Eigen::Vector3i v = idx.voxel(s);
+    EXPECT_EQ(idx.find(v.x(), v.y(), v.z()), s);
+    for (int d = 0; d < 6; ++d) {
+      const int32_t expected = idx.find(v.x() + off[d][0], v.y() + off[d][1], v.z() + off[d][2]);
+      EXPECT_EQ(idx.neighbours[s][d], expected);
+      if (expected >= 0) {
+        EXPECT_EQ(idx.neighbours[expected][d ^ 1], s);
+      }
+    }
+  }
+  EXPECT_THROW(make_solid_index(g, std::vector<uint8_t>(10, 1)), std::invalid_argument);
+}
+
+TEST(FastMarching, PlaneFrontAlongABarIsExact) {
+  const double h = 0.004;
+  const VolumeGrid g = make_grid(80, 5, 5, h);
+  const SolidIndex idx = make_solid_index(g, make_mask(g, [](int, int, int) { return true; }));
+  std::vector<int32_t> seeds;
+  for (int32_t s = 0; s < idx.size(); ++s)
+    if (idx.voxel(s).x() == 0) seeds.push_back(s);
+  std::vector<float> d;
+  fast_marching(idx, h, seeds, d);
+  for (int32_t s = 0; s < idx.size(); ++s)
+    EXPECT_NEAR(d[s], idx.voxel(s).x() * h, 0.01 * h) << "voxel " << idx.voxel(s).transpose();
+}
+
+TEST(FastMarching, PointSourceInABoxIsCloseToEuclideanAndFarBetterThanCityBlock) {
+  const int n = 41, c = 20;
+  const double h = 0.002;
+  const VolumeGrid g = make_grid(n, n, n, h);
+  const SolidIndex idx = make_solid_index(g, make_mask(g, [](int, int, int) { return true; }));
+  std::vector<float> d;
+  fast_marching(idx, h, {idx.find(c, c, c)}, d);
+  double worst_rel = 0;
+  for (int32_t s = 0; s < idx.size(); ++s) {
+    const Eigen::Vector3i v = idx.voxel(s) - Eigen::Vector3i::Constant(c);
+    const double e = v.cast<double>().norm() * h;
+    EXPECT_GE(d[s], e * (1 - 1e-5)) << "first order never underestimates a point source";
+    if (v.cast<double>().norm() >= 5) worst_rel = std::max(worst_rel, d[s] / e - 1);
+  }
+  // First-order FMM from a point: worst on the body diagonal, a few percent.
+  EXPECT_LT(worst_rel, 0.10);
+  // Along an axis the front is planar: exact.
+  EXPECT_NEAR(d[idx.find(c + 15, c, c)], 15 * h, 1e-5);
+  // At the body diagonal (15,15,15) the city block (Dijkstra on 6 neighbours) says 45
+  // voxels for a true 25.98: FMM's error must be under half of that.
+  const double truth = std::sqrt(3.0) * 15 * h, l1 = 45 * h;
+  const double fmm = d[idx.find(c + 15, c + 15, c + 15)];
+  EXPECT_LT(std::abs(fmm - truth), 0.5 * std::abs(l1 - truth));
+  EXPECT_LT(std::abs(fmm - truth) / truth, 0.10);
+}
+
+TEST(FastMarching, LCorridorGoesAroundTheInnerCorner) {
+  // 2D (one voxel thick): a horizontal arm y < 12 and a vertical arm x >= 48.
+  const VolumeGrid g = make_grid(60, 60, 1, 0.002);
+  const SolidIndex idx =
+      make_solid_index(g, make_mask(g, [](int i, int j, int) { return j < 12 || i >= 48; }));
+  const Eigen::Vector2d seed(2, 5), corner(47.5, 11.5);  // the obstacle's corner (cell faces)
+  std::vector<float> d;
+  fast_marching(idx, g.voxel_size, {idx.find(2, 5, 0)}, d);
+  double worst_rel = 0;
+  int behind = 0;
+  for (int32_t s = 0; s < idx.size(); ++s) {
+    const Eigen::Vector3i v = idx.voxel(s);
+    if (v.y() < 20) continue;  // compare up the vertical arm, out of the seed's sight
+    const Eigen::Vector2d p(v.x(), v.y());
+    // Visible iff the segment seed->p passes below the corner at x = 47.5.
+    const double y_at_corner = seed.y() + (p.y() - seed.y()) * (corner.x() - seed.x()) / (p.x() - seed.x());
+    const double geodesic = y_at_corner <= corner.y() ? (p - seed).norm()
+                                                      : (corner - seed).norm() + (p - corner).norm();
+    behind += y_at_corner > corner.y();
+    worst_rel = std::max(worst_rel, std::abs(d[s] / (geodesic * g.voxel_size) - 1));
+  }
+  EXPECT_GT(behind, 300);
+  EXPECT_LT(worst_rel, 0.06);
+}
+
+TEST(FastMarching, UArmsThatNearlyTouchAreFarApartGeodesically) {
+  // Arms x in [0,8) and [9,17), y < 50, joined by a base y < 8; a one-voxel gap at x = 8.
+  const VolumeGrid g = make_grid(17, 50, 1, 0.002);
+  const SolidIndex idx =
+      make_solid_index(g, make_mask(g, [](int i, int j, int) { return i != 8 || j < 8; }));
+  std::vector<float> d;
+  fast_marching(idx, g.voxel_size, {idx.find(4, 48, 0)}, d);
+  // Around the gap's bottom cell faces (7.5, 7.5) and (8.5, 7.5).
+  const double around = 2 * std::hypot(3.5, 40.5) + 1.0;
+  const double far_tip = d[idx.find(12, 48, 0)] / g.voxel_size;
+  EXPECT_GT(far_tip, 0.98 * around);
+  EXPECT_LT(far_tip, 1.08 * around);
+  EXPECT_GT(far_tip, 9 * 8.0);  // vs 8 voxels straight across
+}
+
+TEST(FastMarching, UnreachablePartsAndMaxDistance) {
+  const VolumeGrid g = make_grid(20, 3, 3, 0.01);
+  const SolidIndex idx = make_solid_index(g, make_mask(g, [](int i, int, int) { return i != 10; }));
+  std::vector<float> d;
+  fast_marching(idx, 0.01, {idx.find(0, 1, 1)}, d);
+  for (int32_t s = 0; s < idx.size(); ++s) {
+    if (idx.voxel(s).x() > 10)
+      EXPECT_EQ(d[s], kInf);
+    else
+      EXPECT_TRUE(std::isfinite(d[s]));
+  }
+  FastMarchingOptions o;
+  o.max_distance = 0.045f;
+  fast_marching(idx, 0.01, {idx.find(0, 1, 1)}, d, o);
+  EXPECT_TRUE(std::isfinite(d[idx.find(4, 1, 1)]));
+  EXPECT_EQ(d[idx.find(6, 1, 1)], kInf);
+  fast_marching(idx, 0.01, {}, d);
+  for (float x : d) EXPECT_EQ(x, kInf);
+  EXPECT_THROW(fast_marching(idx, 0.01, {idx.size()}, d), std::invalid_argument);
+}
+
+TEST(BoneDistances, IdenticalForOneAndTwoThreads) {
+  const VolumeGrid g = make_grid(30, 24, 20, 0.002);
+  const SolidIndex idx = make_solid_index(g, make_mask(g, [](int i, int j, int k) {
+    return (i - 15) * (i - 15) + (j - 12) * (j - 12) + (k - 10) * (k - 10) < 120 || j < 4;
+  }));
+  std::vector<std::vector<int32_t>> seeds;
+  for (int b = 0; b < 7; ++b) seeds.push_back({(b * 7919) % idx.size(), (b * 104729 + 13) % idx.size()});
+  std::vector<std::vector<float>> one, two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = bone_distances(idx, seeds);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = bone_distances(idx, seeds);
+  }
+  ASSERT_EQ(one.size(), seeds.size());
+  EXPECT_EQ(one, two);
+  std::vector<float> single;
+  fast_marching(idx, g.voxel_size, seeds[3], single);
+  EXPECT_EQ(single, one[3]);
+}
+
+}  // namespace
