@@ -49,7 +49,7 @@ TEST(BoneSeeds, AreExactlyTheSolidVoxelsInsideTheShape) {
 TEST(BoneSeeds, ShapeOutsideTheSolidFallsBackToTheNearestVoxel) {
   const VolumeGrid g = make_grid(30, 30, 30, 0.002);
   const SolidIndex idx = make_solid_index(g, ball(g, {10, 10, 10}, 5));
-  auto world = [&](double i, double j, double k) {
+  auto world = [&](double i, double j, double k) -> Eigen::Vector3d {
     return g.voxel_center_world(0, 0, 0) + Eigen::Vector3d(i, j, k) * g.voxel_size;
   };
   // A thin bone from (25,10,10) to (29,10,10): the nearest solid voxel is the ball's +x tip.

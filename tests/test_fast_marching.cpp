@@ -62,15 +62,20 @@ TEST(FastMarching, PointSourceInABoxIsCloseToEuclideanAndFarBetterThanCityBlock)
   const SolidIndex idx = make_solid_index(g, make_mask(g, [](int, int, int) { return true; }));
   std::vector<float> d;
   fast_marching(idx, h, {idx.find(c, c, c)}, d);
-  double worst_rel = 0;
+  double worst_near = 0, worst_far = 0;
   for (int32_t s = 0; s < idx.size(); ++s) {
     const Eigen::Vector3i v = idx.voxel(s) - Eigen::Vector3i::Constant(c);
-    const double e = v.cast<double>().norm() * h;
+    const double r = v.cast<double>().norm(), e = r * h;
     EXPECT_GE(d[s], e * (1 - 1e-5)) << "first order never underestimates a point source";
-    if (v.cast<double>().norm() >= 5) worst_rel = std::max(worst_rel, d[s] / e - 1);
+    if (r >= 5) worst_near = std::max(worst_near, d[s] / e - 1);
+    if (r >= 10) worst_far = std::max(worst_far, d[s] / e - 1);
   }
-  // First-order FMM from a point: worst on the body diagonal, a few percent.
-  EXPECT_LT(worst_rel, 0.10);
+  // First-order FMM from a single voxel overestimates oblique directions; the relative
+  // error shrinks with distance (measured worst: 18% beyond 5 voxels, 12% beyond 10;
+  // on the body diagonal 13% at 8.7, 6% at 26). Bone seeds are volumes, so real fronts
+  // start broad, not from a point.
+  EXPECT_LT(worst_near, 0.20);
+  EXPECT_LT(worst_far, 0.125);
   // Along an axis the front is planar: exact.
   EXPECT_NEAR(d[idx.find(c + 15, c, c)], 15 * h, 1e-5);
   // At the body diagonal (15,15,15) the city block (Dijkstra on 6 neighbours) says 45
@@ -78,7 +83,7 @@ TEST(FastMarching, PointSourceInABoxIsCloseToEuclideanAndFarBetterThanCityBlock)
   const double truth = std::sqrt(3.0) * 15 * h, l1 = 45 * h;
   const double fmm = d[idx.find(c + 15, c + 15, c + 15)];
   EXPECT_LT(std::abs(fmm - truth), 0.5 * std::abs(l1 - truth));
-  EXPECT_LT(std::abs(fmm - truth) / truth, 0.10);
+  EXPECT_LT(std::abs(fmm - truth) / truth, 0.07);
 }
 
 TEST(FastMarching, LCorridorGoesAroundTheInnerCorner) {

@@ -1,0 +1,122 @@
+// Fast marching on the synthetic humanoid's solid (voxelised from its signed distance
+// over the paper's 0.25 m cube, model frame) at a given resolution, seeded from the
+// true nodes and radii. Prints one JSON line: solid voxels, one bone's FMM throughput on
+// one thread (reached voxels / s, best of `repeats`), all bones' fields with `threads`
+// threads, assignment and cut times, the fields' memory and the process peak RSS.
+// With an output folder it also writes solid.u8 (dense mask, x fastest), seeds.u8 (the
+// timed bone's seeds, dense) and fmm.f32 (its distance, dense, +inf outside) for
+// bench/skfmm_peer.py.
+// Usage: bench_fast_marching [resolution=128] [threads=2] [repeats=3] [out_dir]
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include "skelseg/distance/bone_distances.h"
+#include "skelseg/distance/bone_seeds.h"
+#include "skelseg/segment/assign_bones.h"
+#include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/segment/cut_edges.h"
+#include "skelseg/synth/toy_model.h"
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class T>
+void write_raw(const std::string& path, const std::vector<T>& v) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * sizeof(T)));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace skelseg;
+  const int res = argc > 1 ? std::atoi(argv[1]) : 128;
+  const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  const int repeats = argc > 3 ? std::atoi(argv[3]) : 3;
+  const std::string out_dir = argc > 4 ? argv[4] : "";
+
+  const ToyModel model = make_toy_model("humanoid", 7);
+  VolumeGrid grid;
+  grid.dims = Eigen::Vector3i(res, res, res);
+  grid.voxel_size = 0.25 / res;
+  grid.grid_to_world = Eigen::Translation3d(-0.125, 0.0, -0.125);
+  std::vector<uint8_t> solid(grid.count(), 0);
+  for (int k = 0; k < res; ++k)
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i)
+        solid[grid.index(i, j, k)] = toy_sdf(model, grid.voxel_center_world(i, j, k)) < 0;
+
+  auto t0 = std::chrono::steady_clock::now();
+  const SolidIndex index = make_solid_index(grid, solid);
+  const double index_s = seconds_since(t0);
+  const auto bones = model.tree.bones();
+  std::vector<std::vector<int32_t>> seeds;
+  t0 = std::chrono::steady_clock::now();
+  for (const auto& [p, c] : bones)
+    seeds.push_back(bone_seeds(index, BoneShape(model.nodes[p], model.node_radii[p], model.nodes[c],
+                                                model.node_radii[c]))
+                        .voxels);
+  const double seeds_s = seconds_since(t0);
+
+  // One bone, one thread: the belly bone (pelvis->spine, bone 0) reaches the whole toy.
+  std::vector<float> field;
+  double best_one = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < repeats; ++r) {
+    t0 = std::chrono::steady_clock::now();
+    fast_marching(index, grid.voxel_size, seeds[0], field);
+    best_one = std::min(best_one, seconds_since(t0));
+  }
+  int64_t reached = 0;
+  for (float d : field) reached += d < std::numeric_limits<float>::infinity();
+
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  double best_all = std::numeric_limits<double>::infinity(), best_assign = best_all,
+         best_cut = best_all;
+  int64_t cut_pairs = 0;
+  const auto graph = bone_graph_distances(model.tree);
+  for (int r = 0; r < repeats; ++r) {
+    t0 = std::chrono::steady_clock::now();
+    const auto fields = bone_distances(index, seeds);
+    best_all = std::min(best_all, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    const BoneAssignment a = assign_bones(fields);
+    best_assign = std::min(best_assign, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    cut_pairs = cut_edges(index, a.bone, graph).cut_pairs;
+    best_cut = std::min(best_cut, seconds_since(t0));
+  }
+
+  if (!out_dir.empty()) {
+    std::vector<uint8_t> seed_mask(grid.count(), 0);
+    for (int32_t s : seeds[0]) seed_mask[index.dense[s]] = 1;
+    std::vector<float> dense(grid.count(), std::numeric_limits<float>::infinity());
+    for (int32_t s = 0; s < index.size(); ++s) dense[index.dense[s]] = field[s];
+    write_raw(out_dir + "/solid.u8", solid);
+    write_raw(out_dir + "/seeds.u8", seed_mask);
+    write_raw(out_dir + "/fmm.f32", dense);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf(
+      "{\"tool\": \"skelseg\", \"resolution\": %d, \"voxel_size\": %.9g, \"solid_voxels\": %d, "
+      "\"bones\": %zu, \"index_ms\": %.2f, \"seeds_ms\": %.2f, \"one_bone_ms_1thread\": %.2f, "
+      "\"one_bone_reached\": %lld, \"voxels_per_s_1thread\": %.4g, \"threads\": %d, "
+      "\"all_fields_ms\": %.2f, \"assign_ms\": %.2f, \"cut_ms\": %.2f, \"cut_pairs\": %lld, "
+      "\"fields_mb\": %.2f, \"peak_rss_mb\": %.1f}\n",
+      res, grid.voxel_size, index.size(), bones.size(), index_s * 1e3, seeds_s * 1e3,
+      best_one * 1e3, (long long)reached, reached / best_one, threads, best_all * 1e3,
+      best_assign * 1e3, best_cut * 1e3, (long long)cut_pairs,
+      double(index.size()) * bones.size() * sizeof(float) / 1048576.0, usage.ru_maxrss / 1024.0);
+  return 0;
+}
