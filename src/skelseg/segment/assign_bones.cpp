@@ -7,7 +7,8 @@
 
 namespace skelseg {
 
-BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances) {
+BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
+                            const SolidIndex* index, const std::vector<BoneShape>* shapes) {
   BoneAssignment out;
   const size_t nb = distances.size();
   out.voxels_per_bone.assign(nb, 0);
@@ -16,16 +17,37 @@ BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances) {
   for (const auto& d : distances)
     if (d.size() != n)
       throw std::invalid_argument("assign_bones: distance fields of different lengths");
+  const bool tie_break = index != nullptr && shapes != nullptr;
+  if (tie_break && (shapes->size() != nb || size_t(index->size()) != n))
+    throw std::invalid_argument("assign_bones: shapes or index do not match the distance fields");
   out.bone.assign(n, -1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t s = r.begin(); s != r.end(); ++s) {
       float best = std::numeric_limits<float>::infinity();
       int32_t best_bone = -1;
-      for (size_t b = 0; b < nb; ++b)
-        if (distances[b][s] < best) {  // strict: ties keep the lower bone
-          best = distances[b][s];
+      int ties = 0;
+      for (size_t b = 0; b < nb; ++b) {
+        const float d = distances[b][s];
+        if (d < best) {  // strict: ties keep the lower bone
+          best = d;
           best_bone = static_cast<int32_t>(b);
+          ties = 1;
+        } else if (d == best && best_bone >= 0) {
+          ++ties;
         }
+      }
+      if (tie_break && ties > 1) {
+        const Eigen::Vector3d p = index->center_world(static_cast<int32_t>(s));
+        double deepest = std::numeric_limits<double>::infinity();
+        for (size_t b = 0; b < nb; ++b)
+          if (distances[b][s] == best) {
+            const double sd = (*shapes)[b].signed_distance(p);
+            if (sd < deepest) {
+              deepest = sd;
+              best_bone = static_cast<int32_t>(b);
+            }
+          }
+      }
       out.bone[s] = best_bone;
     }
   });
