@@ -62,11 +62,12 @@ int main(int argc, char** argv) {
   const double index_s = seconds_since(t0);
   const auto bones = model.tree.bones();
   std::vector<std::vector<int32_t>> seeds;
+  std::vector<BoneShape> shapes;
   t0 = std::chrono::steady_clock::now();
-  for (const auto& [p, c] : bones)
-    seeds.push_back(bone_seeds(index, BoneShape(model.nodes[p], model.node_radii[p], model.nodes[c],
-                                                model.node_radii[c]))
-                        .voxels);
+  for (const auto& [p, c] : bones) {
+    shapes.emplace_back(model.nodes[p], model.node_radii[p], model.nodes[c], model.node_radii[c]);
+    seeds.push_back(bone_seeds(index, shapes.back()).voxels);
+  }
   const double seeds_s = seconds_since(t0);
 
   // One bone, one thread: the belly bone (pelvis->spine, bone 0) reaches the whole toy.
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
     const auto fields = bone_distances(index, seeds);
     best_all = std::min(best_all, seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
-    const BoneAssignment a = assign_bones(fields);
+    const BoneAssignment a = assign_bones(fields, &index, &shapes);
     best_assign = std::min(best_assign, seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
     cut_pairs = cut_edges(index, a.bone, graph).cut_pairs;
