@@ -83,8 +83,9 @@ TEST_P(FuseTruth, ZeroLevelSetWithinOneVoxelOfTruth) {
 
   Scan scan = read_scan(synth.scan_dir);
   ASSERT_TRUE(scan.volume.has_value());
-  const nlohmann::json fusion = default_fusion_options();
-  VolumeGrid grid = volume_grid_from_json(fusion, scan);  // the scan's hint, as `skelseg run` does
+  nlohmann::json fusion = default_fusion_options();
+  fusion.update(default_world_volume_options());
+  VolumeGrid grid = volume_grid_from_json(fusion, scan);  // the scan's hint, as `skelseg fuse` does
   TsdfVolume volume = fuse_tsdf(scan, grid, fuse_options_from_json(fusion));
   auto t2 = std::chrono::steady_clock::now();
 
