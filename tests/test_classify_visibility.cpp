@@ -305,7 +305,6 @@ TEST(CleanVolume, SameResultAnyThreadCountOrGrain) {
   EXPECT_TRUE(a.sdf == b.sdf && a.sdf == c.sdf);
   EXPECT_TRUE(a.solid == b.solid && a.solid == c.solid);
   EXPECT_EQ(a.counts.solid, c.counts.solid);
-  EXPECT_EQ(a.color, v.color);
 }
 
 TEST(CleanVolume, BadOptionsAreInputErrors) {

@@ -103,9 +103,6 @@ CleanVolume clean_volume(const TsdfVolume& volume, const Eigen::Isometry3d& worl
   out.counts.filled = tally.artifacts + tally.unobserved;
   out.counts.solid = tally.solid;
   out.counts.bottom_cap = close_bottom(g, aligned, ground, out.solid, trunc, eps, out.sdf);
-
-  out.color = volume.color;
-  out.color_weight = volume.color_weight;
   return out;
 }
 

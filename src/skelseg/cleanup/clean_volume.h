@@ -16,7 +16,8 @@
 //          then close_bottom.h (ground layers = distance below the cut, the solid
 //          intersected with y > cut), so the zero level set is closed, the bottom
 //          cap lying at the cut height (margin above the ground plane).
-//   color, color_weight  the volume's, passed through.
+//   Colour stays in the TsdfVolume (same grid): copying it would double the memory
+//   traffic of this stage for no gain.
 //   counts (see CleanCounts).
 // Errors: InputError for a misaligned grid or bad options (field = the option).
 #pragma once
@@ -66,8 +67,6 @@ struct CleanVolume {
   int ground_layers = 0;            // layers j < ground_layers are ground
   std::vector<float> sdf;           // grid.count(), m, negative inside
   std::vector<uint8_t> solid;       // grid.count(), 1 = solid
-  std::vector<uint8_t> color;       // 3 * grid.count(), RGB, as fused
-  std::vector<float> color_weight;  // grid.count(), as fused (0 = never coloured)
   CleanCounts counts;
 };
 

@@ -47,8 +47,6 @@ std::string ArtifactTraits<CleanVolume>::serialize(const CleanVolume& v) {
           {"counts", counts_json(v.counts)}});
   w.array(v.sdf);
   w.array(v.solid);
-  w.array(v.color);
-  w.array(v.color_weight);
   return w.take();
 }
 
@@ -71,8 +69,6 @@ CleanVolume ArtifactTraits<CleanVolume>::deserialize(const std::string& bytes) {
   const size_t n = v.grid.count();
   v.sdf = r.array<float>(n);
   v.solid = r.array<uint8_t>(n);
-  v.color = r.array<uint8_t>(3 * n);
-  v.color_weight = r.array<float>(n);
   r.finish();
   return v;
 }
