@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
 # run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
-# from one run are what we compare). Usage: bash bench/run.sh [fusion ...]
+# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance]
 # Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=(fusion)
+[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
@@ -34,6 +34,29 @@ print(f"fusion {m2['width']}x{m2['height']} into {m2['resolution']}^3, {m2['fram
       f"skelseg {m2['ms_per_frame']:.2f} ms/frame (2 threads), {m1['ms_per_frame']:.2f} (1 thread); "
       f"Open3D Scalable {p['scalable_ms_per_frame']:.2f}, Uniform {p['uniform_ms_per_frame']:.2f}; "
       f"speed-up vs Open3D's fastest: {fast / m2['ms_per_frame']:.2f}x")
+PY
+      done
+      ;;
+    cleanup)
+      # No peer does the paper's visibility clean-up; the targets are absolute (issue 3).
+      "$build/bench_clean_volume" --repeat 5 --threads 2
+      "$build/bench_clean_volume" --repeat 5 --threads 1
+      ;;
+    distance)
+      for res in 128 256; do
+        mkdir -p "$work/fmm$res"
+        mine=$("$build/bench_fast_marching" $res 2 3 "$work/fmm$res")
+        voxel=$(/usr/bin/python3 -c "print(0.25 / $res)")
+        peer=$(/usr/bin/python3 bench/skfmm_peer.py "$work/fmm$res" $res "$voxel" 2)
+        echo "$mine"; echo "$peer"
+        /usr/bin/python3 - "$mine" "$peer" <<'PY'
+import json, sys
+m, p = (json.loads(a) for a in sys.argv[1:])
+print(f"fast marching {m['resolution']}^3, {m['solid_voxels']} solid voxels: skelseg "
+      f"{m['voxels_per_s_1thread'] / 1e6:.2f} M voxels/s per core, scikit-fmm {p['voxels_per_s'] / 1e6:.2f}: "
+      f"{m['voxels_per_s_1thread'] / p['voxels_per_s']:.1f}x; all {m['bones']} fields {m['all_fields_ms']:.0f} ms "
+      f"({m['threads']} threads), assignment {m['assign_ms']:.1f} ms, cuts {m['cut_ms']:.1f} ms, "
+      f"fields {m['fields_mb']:.1f} MB")
 PY
       done
       ;;
