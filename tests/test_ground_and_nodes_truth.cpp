@@ -61,8 +61,10 @@ TEST_P(GroundAndNodesTruth, MatchTruth) {
     // Two clicks per node, about 90 degrees apart, with sd s px per axis at about 0.5 m
     // (1 px = 0.9 mm): the axis both views see is averaged, the other two are seen once,
     // so the expected error is about sqrt(2.5) * s * 0.9 mm = 2.1 mm RMS at s = 1.5.
-    // Without click noise triangulation must be exact.
-    const double bound_mm = c.click_noise_px == 0 ? 0.05 : 3.0 * c.click_noise_px;
+    // The noise is truncated at 3 sd, so no node can be off by more than about
+    // sqrt(2.5) * 3 s * 0.9 mm = 6.4 mm at s = 1.5. Without click noise triangulation
+    // must be exact.
+    const double bound_mm = c.click_noise_px == 0 ? 0.05 : std::sqrt(2.5) * 3.0 * c.click_noise_px * 0.9;
     EXPECT_LT(err_mm, bound_mm) << "node " << skeleton.nodes[i].name;
     worst = std::max(worst, err_mm);
     sum += err_mm;

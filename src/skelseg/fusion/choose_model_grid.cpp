@@ -1,5 +1,6 @@
 #include "skelseg/fusion/choose_model_grid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -26,10 +27,21 @@ ModelFrame choose_model_grid(const Eigen::Isometry3d& world_to_model,
     lo = lo.cwiseMin(model[i] - r);
     hi = hi.cwiseMax(model[i] + r);
   }
+  // Centred on the bounding box of the nodes, unless that box does not fit: then on
+  // the nodes' median, so that one misplaced node is the one blamed, not the others.
   Eigen::Vector3d corner(0, -options.below_ground_voxels * voxel, 0);
   if (!model.empty()) {
-    corner.x() = 0.5 * (lo.x() + hi.x()) - 0.5 * options.size_m;
-    corner.z() = 0.5 * (lo.z() + hi.z()) - 0.5 * options.size_m;
+    Eigen::Vector3d centre = 0.5 * (lo + hi);
+    if ((hi - lo).maxCoeff() > options.size_m) {
+      for (int a : {0, 2}) {
+        std::vector<double> v;
+        for (const auto& p : model) v.push_back(p[a]);
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        centre[a] = v[v.size() / 2];
+      }
+    }
+    corner.x() = centre.x() - 0.5 * options.size_m;
+    corner.z() = centre.z() - 0.5 * options.size_m;
   }
   // Snap the corner to the voxel lattice of the model frame: the same toy and options
   // give the same grid, and voxel layers sit at whole voxels above the ground.
@@ -37,18 +49,24 @@ ModelFrame choose_model_grid(const Eigen::Isometry3d& world_to_model,
   corner.z() = std::floor(corner.z() / voxel) * voxel;
 
   const Eigen::Vector3d top = corner + Eigen::Vector3d::Constant(options.size_m);
+  size_t worst = 0;
+  double worst_out = 0;
   for (size_t i = 0; i < model.size(); ++i) {
     double r = i < node_radii.size() ? node_radii[i] : 0.0;
     Eigen::Vector3d below = (corner + Eigen::Vector3d::Constant(r)) - model[i];
     Eigen::Vector3d above = model[i] - (top - Eigen::Vector3d::Constant(r));
     double out = std::max(below.maxCoeff(), above.maxCoeff());
-    if (out > 0) {
-      std::ostringstream msg;
-      msg << "node " << node_names.at(i) << " (with its radius) lies " << std::round(out * 1000) << " mm outside the "
-          << options.size_m << " m fusion volume placed on the ground around the skeleton; check its clicks or position, or "
-          << "raise fusion.volume.size_m";
-      throw input_error_at(i < node_sources.size() ? node_sources[i] : node_names.at(i), msg.str());
+    if (out > worst_out) {
+      worst_out = out;
+      worst = i;
     }
+  }
+  if (worst_out > 0) {  // the node farthest out is named
+    std::ostringstream msg;
+    msg << "node " << node_names.at(worst) << " (with its radius) lies " << std::round(worst_out * 1000)
+        << " mm outside the " << options.size_m << " m fusion volume placed on the ground around the skeleton; "
+        << "check its clicks or position, or raise fusion.volume.size_m";
+    throw input_error_at(worst < node_sources.size() ? node_sources[worst] : node_names.at(worst), msg.str());
   }
   ModelFrame frame;
   frame.world_to_model = world_to_model;

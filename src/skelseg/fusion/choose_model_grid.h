@@ -5,9 +5,11 @@
 //      0 when unknown), the cube's edge (m) and resolution, the margin below the
 //      ground (voxels).
 // Out: ModelFrame: world_to_model and a VolumeGrid whose axes are the model axes (grid
-//      +y = up) and whose cube is centred horizontally on the nodes' bounding box and
+//      +y = up) and whose cube is centred horizontally on the nodes' bounding box (on
+//      their median when the box is larger than the cube, so an outlier stands out) and
 //      starts `below_ground_voxels` under the ground plane, so the ground is a grid layer.
 // Errors: a node (with its sphere) outside the cube is an InputError naming the node
+//      farthest out
 //      ("node_sources[i]", e.g. "annotations.json:/skeleton/nodes/head") and saying by
 //      how much, so the user can move it or enlarge fusion.volume.size_m.
 #pragma once

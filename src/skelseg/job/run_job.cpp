@@ -75,6 +75,15 @@ void add_report_section(nlohmann::json& report, const std::string& kind, const A
     const ModelFrame& f = value_of<ModelFrame>(artifact);
     report["world_to_model"] = json_of(f.world_to_model);
     report["volume"] = json_of(f.grid);
+  } else if (kind == "cleanup") {
+    const CleanVolume& c = value_of<CleanVolume>(artifact);
+    report["cleanup"] = {{"voxels_removed_as_ground", c.counts.ground_removed},
+                         {"voxels_removed_as_interior_artifacts", c.counts.interior_artifacts_removed},
+                         {"voxels_filled", c.counts.filled},
+                         {"voxels_filled_unobserved", c.counts.filled_unobserved},
+                         {"bottom_cap_voxels", c.counts.bottom_cap},
+                         {"solid_voxels", c.counts.solid},
+                         {"ground_cut_height_m", c.cut_height}};
   } else if (kind == "skeleton") {
     const Skeleton3d& s = value_of<Skeleton3d>(artifact);
     std::optional<Eigen::Isometry3d> w2m;

@@ -1,0 +1,125 @@
+// `skelseg run` with the built-in scan_to_rig pipeline on a synthetic scan: the report's
+// ground, nodes, model frame and clean-up sections against the generator's truth, and
+// annotation errors that only the pipeline's stages can see.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "skelseg/core/json_geometry.h"
+#include "skelseg/synth/synth_scan.h"
+#include "skelseg/synth/truth.h"
+#include "support/testing.h"
+
+using namespace skelseg;
+using skelseg::testing::read_text;
+using skelseg::testing::run_skelseg;
+using skelseg::testing::ScratchDir;
+using skelseg::testing::write_text;
+namespace fs = std::filesystem;
+
+namespace {
+
+class ScanToRigReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new ScratchDir("scan-to-rig");
+    SynthOptions o;
+    o.toy = "humanoid";
+    o.seed = 11;
+    o.tilt_deg = 30;
+    o.cameras = 24;
+    o.rings = 2;
+    synth_ = new SynthResult(synth_scan(o, dir_->path() / "scan"));
+  }
+  static void TearDownTestSuite() {
+    delete synth_;
+    delete dir_;
+  }
+  static ScratchDir* dir_;
+  static SynthResult* synth_;
+};
+ScratchDir* ScanToRigReport::dir_ = nullptr;
+SynthResult* ScanToRigReport::synth_ = nullptr;
+
+TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
+  fs::path out = dir_->path() / "out";
+  auto r = run_skelseg({"run", "--scan", synth_->scan_dir.string(), "--annotations", synth_->annotations.string(),
+                        "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  nlohmann::json report = nlohmann::json::parse(read_text(out / "report.json"));
+  Truth truth = read_truth(synth_->truth);
+
+  std::vector<std::string> stages;
+  for (const auto& s : report["stages"]) stages.push_back(s["name"]);
+  EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean"}));
+
+  // Ground: the fitted plane is the true one.
+  Eigen::Vector4d plane(report["ground"]["plane_world"][0], report["ground"]["plane_world"][1],
+                        report["ground"]["plane_world"][2], report["ground"]["plane_world"][3]);
+  EXPECT_GT(plane.head<3>().dot(truth.ground_plane_world.head<3>()), std::cos(M_PI / 180.0));
+  EXPECT_NEAR(plane.w(), truth.ground_plane_world.w(), 0.001);
+  EXPECT_LT(report["ground"]["rms_mm"].get<double>(), 1.0);
+
+  // world_to_model: rigid, the true up maps to +Y, truth's ground points to y = 0.
+  Eigen::Isometry3d w2m = isometry_of(report["world_to_model"]);
+  EXPECT_LT((w2m.linear() * w2m.linear().transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_GT((w2m.linear() * truth.ground_plane_world.head<3>()).y(), std::cos(M_PI / 180.0));
+  Eigen::Vector3d on_ground = -truth.ground_plane_world.w() * truth.ground_plane_world.head<3>();
+  EXPECT_NEAR((w2m * on_ground).y(), 0.0, 0.001);
+
+  // Nodes: every template node, with its radius, two reprojection errors under 5 px.
+  ASSERT_EQ(report["nodes"].size(), truth.nodes_world.size());
+  for (size_t i = 0; i < truth.nodes_world.size(); ++i) {
+    const std::string& name = truth.model.tree.names[i];
+    const auto& n = report["nodes"][name];
+    ASSERT_TRUE(n.is_object()) << name;
+    // Click noise is 1.5 px (sd, truncated at 3 sd) in two views at ~0.5 m: see
+    // test_ground_and_nodes_truth.cpp for the bound.
+    EXPECT_LT((vec3_of(n["position_world"]) - truth.nodes_world[i]).norm(), 0.0065) << name;
+    EXPECT_EQ(n["reprojection_px"].size(), 2u) << name;
+    for (const auto& e : n["reprojection_px"]) EXPECT_LT(e.get<double>(), 5.0) << name;
+    EXPECT_GT(n["radius"].get<double>(), 0) << name;
+    EXPECT_NEAR(n["position_model"][1].get<double>(), (truth.world_to_model * truth.nodes_world[i]).y(), 0.005)
+        << name;
+  }
+
+  // Clean-up counts: a 0.2 m toy at 2 mm voxels is tens of thousands of solid voxels
+  // (the paper's toys: 52k-265k); the ground layers were removed; a bottom cap exists.
+  const auto& c = report["cleanup"];
+  EXPECT_GT(c["solid_voxels"].get<double>(), 30000);
+  EXPECT_LT(c["solid_voxels"].get<double>(), 300000);
+  EXPECT_GT(c["voxels_removed_as_ground"].get<double>(), 0);
+  EXPECT_GT(c["bottom_cap_voxels"].get<double>(), 0);
+}
+
+TEST_F(ScanToRigReport, NodeOutsideTheVolumeIsNamed) {
+  nlohmann::json ann = nlohmann::json::parse(read_text(synth_->annotations));
+  // An adjusted position 1 m away from the toy: a typo in a coordinate.
+  ann["skeleton"]["nodes"]["head"]["position"] = {5.0, 5.0, 5.0};
+  fs::path bad = dir_->path() / "bad_annotations.json";
+  write_text(bad, ann.dump(1));
+  auto r = run_skelseg({"run", "--scan", synth_->scan_dir.string(), "--annotations", bad.string(), "--out",
+                        (dir_->path() / "out-bad").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(bad.string() + ":/skeleton/nodes/head"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("outside"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_->path() / "out-bad"));
+}
+
+TEST_F(ScanToRigReport, BadClickIsNamedWithItsError) {
+  nlohmann::json ann = nlohmann::json::parse(read_text(synth_->annotations));
+  auto& click = ann["skeleton"]["nodes"]["l_elbow"]["clicks"][1]["pixel"];
+  // 25 px off across the epipolar lines (cameras on a ring: the lines run roughly
+  // horizontally; an offset along them is absorbed in depth, as with any two views).
+  click[1] = click[1].get<double>() + 25.0;
+  fs::path bad = dir_->path() / "bad_click.json";
+  write_text(bad, ann.dump(1));
+  auto r = run_skelseg({"run", "--scan", synth_->scan_dir.string(), "--annotations", bad.string(), "--out",
+                        (dir_->path() / "out-bad-click").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("/skeleton/nodes/l_elbow"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("px"), std::string::npos) << r.output;
+}
+
+}  // namespace
