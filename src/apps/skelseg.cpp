@@ -17,6 +17,7 @@
 #include "skelseg/fusion/tsdf_vdb.h"
 #include "skelseg/io/read_scan.h"
 #include "skelseg/job/run_job.h"
+#include "skelseg/job/write_outputs.h"
 #include "skelseg/pipeline/resolve_stage_options.h"
 #include "skelseg/pipeline/stage_registry.h"
 #include "skelseg/synth/synth_scan.h"
@@ -87,11 +88,16 @@ void add_synth(CLI::App& app, int* result) {
     *result = guarded([=] {
       opts->noise = !*no_noise;
       require_empty_or_absent(*out, *overwrite);
-      SynthResult r = synth_scan(*opts, *out);
+      // Written into a sibling staging folder and renamed into place: a killed run
+      // leaves no half-written scan behind.
+      OutputFolder folder(*out);
+      synth_scan(*opts, folder.staging());
+      folder.commit();
+      const fs::path dir = folder.final_dir();
       log_info("synth_done", "wrote synthetic scan",
-               {{"scan", r.scan_dir.string()}, {"annotations", r.annotations.string()},
-                {"truth", r.truth.string()}});
-      std::cout << r.scan_dir.string() << "\n";
+               {{"scan", dir.string()}, {"annotations", (dir / "annotations.json").string()},
+                {"truth", (dir / "truth.json").string()}});
+      std::cout << dir.string() << "\n";
       return kExitOk;
     });
   });
