@@ -51,8 +51,21 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
   Truth truth = read_truth(synth_->truth);
 
   std::vector<std::string> stages;
-  for (const auto& s : report["stages"]) stages.push_back(s["name"]);
-  EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean"}));
+  size_t bone_items = 0;
+  for (const auto& s : report["stages"]) {
+    if (stages.empty() || stages.back() != s["name"]) stages.push_back(s["name"]);
+    bone_items += s["name"] == "distance" ? 1 : 0;
+  }
+  EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "index", "radii",
+                                              "distance", "segment"}));
+  EXPECT_EQ(bone_items, 17u);
+
+  // Segmentation: (nearly) every solid voxel is reached by some bone: only specks cut off
+  // from the toy (the clean-up keeps small floating pieces) are not; every bone owns voxels.
+  EXPECT_LT(report["segmentation"]["unreachable_voxels"].get<double>(),
+            0.001 * report["cleanup"]["solid_voxels"].get<double>());
+  ASSERT_EQ(report["segmentation"]["voxels_per_bone"].size(), 17u);
+  for (const auto& n : report["segmentation"]["voxels_per_bone"]) EXPECT_GT(n.get<int64_t>(), 0);
 
   // Ground: the fitted plane is the true one.
   Eigen::Vector4d plane(report["ground"]["plane_world"][0], report["ground"]["plane_world"][1],

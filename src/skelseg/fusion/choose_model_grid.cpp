@@ -19,30 +19,12 @@ ModelFrame choose_model_grid(const Eigen::Isometry3d& world_to_model,
     throw InputError("config", "/fusion/volume", "the volume needs size_m > 0 and resolution >= 8");
   }
   const double voxel = options.size_m / options.resolution;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
   std::vector<Eigen::Vector3d> model(node_positions_world.size());
-  for (size_t i = 0; i < model.size(); ++i) {
-    model[i] = world_to_model * node_positions_world[i];
-    Eigen::Vector3d r = Eigen::Vector3d::Constant(i < node_radii.size() ? node_radii[i] : 0.0);
-    lo = lo.cwiseMin(model[i] - r);
-    hi = hi.cwiseMax(model[i] + r);
-  }
-  // Centred on the bounding box of the nodes, unless that box does not fit: then on
-  // the nodes' median, so that one misplaced node is the one blamed, not the others.
-  Eigen::Vector3d corner(0, -options.below_ground_voxels * voxel, 0);
-  if (!model.empty()) {
-    Eigen::Vector3d centre = 0.5 * (lo + hi);
-    if ((hi - lo).maxCoeff() > options.size_m) {
-      for (int a : {0, 2}) {
-        std::vector<double> v;
-        for (const auto& p : model) v.push_back(p[a]);
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        centre[a] = v[v.size() / 2];
-      }
-    }
-    corner.x() = centre.x() - 0.5 * options.size_m;
-    corner.z() = centre.z() - 0.5 * options.size_m;
-  }
+  for (size_t i = 0; i < model.size(); ++i) model[i] = world_to_model * node_positions_world[i];
+  // Centred horizontally on the model origin, which the model frame puts under the
+  // toy's centre: the cube then moves only with the ground and the cameras, never with
+  // a node edit (so an edit never re-runs fusion).
+  Eigen::Vector3d corner(-0.5 * options.size_m, -options.below_ground_voxels * voxel, -0.5 * options.size_m);
   // Snap the corner to the voxel lattice of the model frame: the same toy and options
   // give the same grid, and voxel layers sit at whole voxels above the ground.
   corner.x() = std::floor(corner.x() / voxel) * voxel;

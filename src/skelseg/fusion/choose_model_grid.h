@@ -5,9 +5,10 @@
 //      0 when unknown), the cube's edge (m) and resolution, the margin below the
 //      ground (voxels).
 // Out: ModelFrame: world_to_model and a VolumeGrid whose axes are the model axes (grid
-//      +y = up) and whose cube is centred horizontally on the nodes' bounding box (on
-//      their median when the box is larger than the cube, so an outlier stands out) and
-//      starts `below_ground_voxels` under the ground plane, so the ground is a grid layer.
+//      +y = up) and whose cube is centred horizontally on the model origin (the model
+//      frame puts it under the toy's centre) and starts `below_ground_voxels` under the
+//      ground plane, so the ground is a grid layer. The nodes only check the placement:
+//      an edit of a node never moves the cube (and never re-runs fusion).
 // Errors: a node (with its sphere) outside the cube is an InputError naming the node
 //      farthest out
 //      ("node_sources[i]", e.g. "annotations.json:/skeleton/nodes/head") and saying by

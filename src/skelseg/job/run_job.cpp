@@ -11,6 +11,7 @@
 #include "skelseg/core/log.h"
 #include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/core/json_geometry.h"
+#include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/fusion/tsdf_vdb.h"
@@ -84,6 +85,12 @@ void add_report_section(nlohmann::json& report, const std::string& kind, const A
                          {"bottom_cap_voxels", c.counts.bottom_cap},
                          {"solid_voxels", c.counts.solid},
                          {"ground_cut_height_m", c.cut_height}};
+  } else if (kind == "segmentation") {
+    const Segmentation& g = value_of<Segmentation>(artifact);
+    report["segmentation"] = {{"voxels_per_bone", g.voxels_per_bone},
+                              {"unreachable_voxels", g.unreachable},
+                              {"adjacent_pairs", g.adjacent_pairs},
+                              {"cut_pairs", g.cut_pairs}};
   } else if (kind == "skeleton") {
     const Skeleton3d& s = value_of<Skeleton3d>(artifact);
     std::optional<Eigen::Isometry3d> w2m;
@@ -94,7 +101,8 @@ void add_report_section(nlohmann::json& report, const std::string& kind, const A
       nlohmann::json node = {{"position_world", json_of(n.position)},
                              {"radius", n.radius ? nlohmann::json(*n.radius) : nlohmann::json(nullptr)},
                              {"reprojection_px", n.reprojection_px},
-                             {"position_from", n.triangulated ? "clicks" : "given"}};
+                             {"position_from", n.triangulated ? "clicks" : "given"},
+                             {"radius_from", n.radius_estimated ? "estimated" : "given"}};
       if (w2m) node["position_model"] = json_of(Eigen::Vector3d(*w2m * n.position));
       nodes[n.name] = node;
     }

@@ -1,6 +1,7 @@
 #include "skelseg/pipeline/stage_registry.h"
 
 #include "skelseg/cleanup/register_cleanup_stages.h"
+#include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
@@ -12,6 +13,7 @@ void register_builtin_stages(StageRegistry& registry) {
   register_fusion_stages(registry);
   register_cleanup_stages(registry);
   register_skeleton_stages(registry);
+  register_distance_stages(registry);
 }
 
 }  // namespace skelseg

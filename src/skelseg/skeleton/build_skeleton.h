@@ -33,6 +33,7 @@ struct SkeletonNode3d {
   std::optional<double> radius;                        // m; empty: to be estimated
   std::vector<double> reprojection_px;                 // per click; empty for a given position
   bool triangulated = false;                           // false when the position was given
+  bool radius_estimated = false;                       // true once estimated from the solid
 };
 
 struct Skeleton3d {

@@ -1,8 +1,10 @@
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
 #include "skelseg/cleanup/register_cleanup_stages.h"
+#include "skelseg/core/digest.h"
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
+#include "skelseg/fusion/choose_volume_grid.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/artifact_types.h"
 #include "skelseg/skeleton/model_frame.h"
@@ -16,7 +18,8 @@ std::string ArtifactTraits<Skeleton3d>::serialize(const Skeleton3d& s) {
                      {"position", json_of(n.position)},
                      {"radius", n.radius ? nlohmann::json(*n.radius) : nlohmann::json(nullptr)},
                      {"reprojection_px", n.reprojection_px},
-                     {"triangulated", n.triangulated}});
+                     {"triangulated", n.triangulated},
+                     {"radius_estimated", n.radius_estimated}});
   }
   nlohmann::json j = {{"names", s.tree.names}, {"parent", s.tree.parent}, {"nodes", nodes}};
   return j.dump();
@@ -34,9 +37,26 @@ Skeleton3d ArtifactTraits<Skeleton3d>::deserialize(const std::string& bytes) {
     if (!n.at("radius").is_null()) node.radius = n.at("radius").get<double>();
     node.reprojection_px = n.at("reprojection_px").get<std::vector<double>>();
     node.triangulated = n.at("triangulated").get<bool>();
+    node.radius_estimated = n.at("radius_estimated").get<bool>();
     s.nodes.push_back(std::move(node));
   }
   return s;
+}
+
+std::string ArtifactTraits<Skeleton3d>::digest_for(const Skeleton3d& s, const std::string& item) {
+  // A bone "parent->child" reads its two nodes only (position and radius).
+  const size_t arrow = item.find("->");
+  const int a = arrow == std::string::npos ? -1 : s.tree.index_of(item.substr(0, arrow));
+  const int b = arrow == std::string::npos ? -1 : s.tree.index_of(item.substr(arrow + 2));
+  if (a < 0 || b < 0) return digest_of(ArtifactTraits<Skeleton3d>::serialize(s));
+  Digest d;
+  d.text("bone").text(item);
+  for (int n : {a, b}) {
+    const SkeletonNode3d& node = s.nodes[n];
+    d.text(node.name).f64(node.position.x()).f64(node.position.y()).f64(node.position.z());
+    d.u64(node.radius ? 1 : 0).f64(node.radius.value_or(0.0));
+  }
+  return d.hex();
 }
 
 void register_skeleton_stages(StageRegistry& registry) {
@@ -105,7 +125,18 @@ void register_skeleton_stages(StageRegistry& registry) {
       const Annotations& annotations = in.value<Annotations>("annotations");
       for (size_t i = 0; i < sources.size() && i < annotations.nodes.size(); ++i)
         sources[i] = annotations.nodes[i].source;
-      Eigen::Isometry3d w2m = world_to_model(in.value<GroundPlane>("ground"), positions);
+      // The origin goes under the point the cameras look at (their optical axes' least-
+      // squares meeting point), so that the model frame, and with it the fusion grid,
+      // depends on the scan and the ground only: editing a node never re-runs fusion.
+      // Rigs whose axes do not meet (a sweep) fall back to the nodes' centroid.
+      std::vector<Eigen::Isometry3d> poses;
+      for (const ScanFrame& f : scan.frames) poses.push_back(f.camera_to_world);
+      std::vector<Eigen::Vector3d> centre = positions;
+      try {
+        centre = {closest_point_to_optical_axes(poses, scan.description.string())};
+      } catch (const InputError&) {
+      }
+      Eigen::Isometry3d w2m = world_to_model(in.value<GroundPlane>("ground"), centre);
       ModelFrame frame = choose_model_grid(w2m, positions, radii, skeleton.tree.names, sources, options);
       nlohmann::json counts = {{"resolution", frame.grid.dims.x()}};
       return StageResult{make_artifact(std::move(frame)), counts};

@@ -14,7 +14,9 @@
 //   Options: volume.size_m 0.25, volume.resolution 128, volume.use_scan_hint true (the
 //     scan's hint gives size and resolution; the cube is always placed on the ground
 //     around the skeleton), volume.below_ground_voxels 3.
-//   A node outside the volume is an error naming the node.
+//   The model origin lies under the cameras' optical axes' meeting point (the nodes'
+//   centroid for rigs whose axes do not meet), so node edits never move the frame.
+//   A node outside the volume is an error naming the node farthest out.
 #pragma once
 
 #include "skelseg/pipeline/artifact.h"
@@ -28,6 +30,9 @@ struct ArtifactTraits<Skeleton3d> {
   static constexpr const char* type = "skeleton";
   static std::string serialize(const Skeleton3d& skeleton);
   static Skeleton3d deserialize(const std::string& bytes);
+  // For a per-bone stage: the digest of that bone's two nodes only, so an edit of one
+  // node re-runs only the bones that touch it.
+  static std::string digest_for(const Skeleton3d& skeleton, const std::string& item);
 };
 
 void register_skeleton_stages(StageRegistry& registry);

@@ -1,0 +1,223 @@
+#include "skelseg/distance/register_distance_stages.h"
+
+#include "skelseg/cleanup/register_cleanup_stages.h"
+#include "skelseg/core/byte_buffer.h"
+#include "skelseg/core/error.h"
+#include "skelseg/core/json_geometry.h"
+#include "skelseg/core/json_reader.h"
+#include "skelseg/distance/bone_seeds.h"
+#include "skelseg/distance/estimate_node_radius.h"
+#include "skelseg/distance/fast_marching.h"
+#include "skelseg/segment/assign_bones.h"
+#include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/segment/cut_edges.h"
+#include "skelseg/skeleton/bone_shape.h"
+#include "skelseg/skeleton/register_skeleton_stages.h"
+
+namespace skelseg {
+
+namespace {
+
+// The bones in tree order with their shapes (world), as the per-bone stages see them.
+struct BoneList {
+  std::vector<std::pair<int, int>> bones;
+  std::vector<std::string> names;
+};
+BoneList bone_list(const Skeleton3d& s) {
+  BoneList out;
+  out.bones = s.tree.bones();
+  for (const auto& b : out.bones) out.names.push_back(s.tree.bone_name(b));
+  return out;
+}
+
+BoneShape shape_of(const Skeleton3d& s, const std::pair<int, int>& bone) {
+  const SkeletonNode3d& a = s.nodes[bone.first];
+  const SkeletonNode3d& b = s.nodes[bone.second];
+  if (!a.radius || !b.radius) {
+    throw InternalError("bone " + s.tree.bone_name(bone) + " has a node without a radius: run estimate_node_radii first");
+  }
+  return BoneShape(a.position, *a.radius, b.position, *b.radius);
+}
+
+}  // namespace
+
+std::string ArtifactTraits<SolidIndex>::serialize(const SolidIndex& index) {
+  ByteWriter w("SKSOLID1");
+  w.json({{"grid", json_of(index.grid)}, {"voxels", index.dense.size()}});
+  w.array(index.dense);
+  w.array(index.neighbours);
+  return w.take();
+}
+
+SolidIndex ArtifactTraits<SolidIndex>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKSOLID1", "cache");
+  SolidIndex index;
+  nlohmann::json h = r.json();
+  index.grid = volume_grid_of(h.at("grid"));
+  index.dense = r.array<int64_t>(h.at("voxels").get<size_t>());
+  index.neighbours = r.array<std::array<int32_t, 6>>(index.dense.size());
+  r.finish();
+  return index;
+}
+
+std::string ArtifactTraits<BoneField>::serialize(const BoneField& f) {
+  ByteWriter w("SKFIELD1");
+  w.json({{"bone", f.bone}, {"seeds", f.seeds}, {"fallback", f.fallback}});
+  w.blob(std::string(reinterpret_cast<const char*>(f.distance.data()), f.distance.size() * sizeof(float)));
+  return w.take();
+}
+
+BoneField ArtifactTraits<BoneField>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKFIELD1", "cache");
+  nlohmann::json h = r.json();
+  BoneField f;
+  f.bone = h.at("bone").get<std::string>();
+  f.seeds = h.at("seeds").get<int64_t>();
+  f.fallback = h.at("fallback").get<bool>();
+  std::string d = r.blob();
+  if (d.size() % sizeof(float) != 0) throw InputError("cache", "", "bad bone field");
+  f.distance.resize(d.size() / sizeof(float));
+  std::memcpy(f.distance.data(), d.data(), d.size());
+  r.finish();
+  return f;
+}
+
+std::string ArtifactTraits<Segmentation>::serialize(const Segmentation& s) {
+  ByteWriter w("SKSEGM01");
+  w.json({{"unreachable", s.unreachable}, {"adjacent_pairs", s.adjacent_pairs}, {"cut_pairs", s.cut_pairs},
+          {"voxels", s.bone.size()}, {"voxels_per_bone", s.voxels_per_bone}});
+  w.array(s.bone);
+  w.array(s.cut_mask);
+  return w.take();
+}
+
+Segmentation ArtifactTraits<Segmentation>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKSEGM01", "cache");
+  nlohmann::json h = r.json();
+  Segmentation s;
+  s.unreachable = h.at("unreachable").get<int64_t>();
+  s.adjacent_pairs = h.at("adjacent_pairs").get<int64_t>();
+  s.cut_pairs = h.at("cut_pairs").get<int64_t>();
+  s.voxels_per_bone = h.at("voxels_per_bone").get<std::vector<int64_t>>();
+  const size_t n = h.at("voxels").get<size_t>();
+  s.bone = r.array<int32_t>(n);
+  s.cut_mask = r.array<uint8_t>(n);
+  r.finish();
+  return s;
+}
+
+void register_distance_stages(StageRegistry& registry) {
+  registry.add_type<SolidIndex>();
+  registry.add_type<BoneField>();
+  registry.add_type<Segmentation>();
+  {
+    Stage s;
+    s.name = "index_solid";
+    s.version = 1;
+    s.inputs = {{"clean", artifact_type<CleanVolume>()}};
+    s.output_type = artifact_type<SolidIndex>();
+    s.run = [](const StageInputs& in, const nlohmann::json&, const std::string&, const StageContext&) {
+      const CleanVolume& clean = in.value<CleanVolume>("clean");
+      SolidIndex index = make_solid_index(clean.grid, clean.solid);
+      nlohmann::json counts = {{"solid_voxels", index.size()}};
+      return StageResult{make_artifact(std::move(index)), counts};
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "estimate_node_radii";
+    s.version = 1;
+    s.options_section = "skeleton";
+    s.default_options = {{"radius_scale", NodeRadiusOptions{}.scale}};
+    s.inputs = {{"clean", artifact_type<CleanVolume>()}, {"skeleton", artifact_type<Skeleton3d>()}};
+    s.output_type = artifact_type<Skeleton3d>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      NodeRadiusOptions options;
+      options.scale = JsonRef(o, "config", "/skeleton")["radius_scale"].positive();
+      const CleanVolume& clean = in.value<CleanVolume>("clean");
+      Skeleton3d skeleton = in.value<Skeleton3d>("skeleton");
+      size_t estimated = 0;
+      for (SkeletonNode3d& n : skeleton.nodes) {
+        if (n.radius) continue;
+        n.radius = estimate_node_radius(clean.grid, clean.solid, n.position, options);
+        n.radius_estimated = true;
+        ++estimated;
+      }
+      nlohmann::json counts = {{"estimated", estimated}};
+      return StageResult{make_artifact(std::move(skeleton)), counts};
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "bone_distance";
+    s.version = 1;
+    s.inputs = {{"index", artifact_type<SolidIndex>()}, {"skeleton", artifact_type<Skeleton3d>()}};
+    s.output_type = artifact_type<BoneField>();
+    s.for_each = "bone";
+    s.items = [](const StageInputs& in, const nlohmann::json&) {
+      return bone_list(in.value<Skeleton3d>("skeleton")).names;
+    };
+    s.run = [](const StageInputs& in, const nlohmann::json&, const std::string& item, const StageContext&) {
+      const SolidIndex& index = in.value<SolidIndex>("index");
+      const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
+      BoneList list = bone_list(skeleton);
+      size_t b = 0;
+      while (b < list.names.size() && list.names[b] != item) ++b;
+      if (b == list.names.size()) throw InternalError("no bone " + item);
+      BoneSeeds seeds = bone_seeds(index, shape_of(skeleton, list.bones[b]));
+      BoneField field;
+      field.bone = item;
+      field.seeds = static_cast<int64_t>(seeds.voxels.size());
+      field.fallback = seeds.fallback;
+      fast_marching(index, index.grid.voxel_size, seeds.voxels, field.distance);
+      int64_t reached = 0;
+      for (float d : field.distance) reached += std::isfinite(d) ? 1 : 0;
+      nlohmann::json counts = {{"seeds", field.seeds}, {"reached", reached}, {"fallback", field.fallback ? 1 : 0}};
+      return StageResult{make_artifact(std::move(field)), counts};
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "assign_and_cut";
+    s.version = 1;
+    s.options_section = "segment";
+    s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold}};
+    s.inputs = {{"index", artifact_type<SolidIndex>()},
+                {"skeleton", artifact_type<Skeleton3d>()},
+                {"distance", collection_type(artifact_type<BoneField>())}};
+    s.output_type = artifact_type<Segmentation>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      CutEdgesOptions cut_options;
+      cut_options.threshold = static_cast<int>(JsonRef(o, "config", "/segment")["cut_threshold"].integer_in(1, 1000));
+      const SolidIndex& index = in.value<SolidIndex>("index");
+      const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
+      const CollectionArtifact& fields = in.collection("distance");
+      BoneList list = bone_list(skeleton);
+      std::vector<std::vector<float>> distances;
+      std::vector<BoneShape> shapes;
+      for (size_t b = 0; b < list.names.size(); ++b) {
+        distances.push_back(fields.value<BoneField>(list.names[b]).distance);
+        shapes.push_back(shape_of(skeleton, list.bones[b]));
+      }
+      BoneAssignment assignment = assign_bones(distances, &index, &shapes);
+      CutEdges cuts = cut_edges(index, assignment.bone, bone_graph_distances(skeleton.tree), cut_options);
+      Segmentation seg;
+      seg.bone = std::move(assignment.bone);
+      seg.cut_mask = std::move(cuts.cut_mask);
+      seg.voxels_per_bone = assignment.voxels_per_bone;
+      seg.unreachable = assignment.unreachable;
+      seg.adjacent_pairs = cuts.adjacent_pairs;
+      seg.cut_pairs = cuts.cut_pairs;
+      nlohmann::json counts = {{"unreachable", seg.unreachable},
+                               {"adjacent_pairs", seg.adjacent_pairs},
+                               {"cut_pairs", seg.cut_pairs}};
+      return StageResult{make_artifact(std::move(seg)), counts};
+    };
+    registry.add(std::move(s));
+  }
+}
+
+}  // namespace skelseg
