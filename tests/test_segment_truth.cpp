@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <tuple>
 
 #include "skelseg/distance/bone_distances.h"
 #include "skelseg/distance/bone_seeds.h"
@@ -73,18 +74,33 @@ void check_toy(const std::string& kind, double min_accuracy) {
   EXPECT_GT(cuts.cut_pairs, 100);  // the toys' contacts are fused on purpose
   // A cut pair whose two voxels truly belong to one bone would tear a part apart.
   int64_t wrong_cuts = 0;
+  std::map<std::tuple<int, int, int>, int> wrong_by;
   for (int32_t s = 0; s < index.size(); ++s)
     for (int dir = 1; dir < 6; dir += 2)
       if (cuts.cut_mask[s] >> dir & 1)
-        wrong_cuts += truth_bone[index.dense[s]] == truth_bone[index.dense[index.neighbours[s][dir]]];
+      {
+        const int t = truth_bone[index.dense[s]];
+        if (t == truth_bone[index.dense[index.neighbours[s][dir]]]) {
+          ++wrong_cuts;
+          if (std::getenv("SKELSEG_CONFUSION")) ++wrong_by[{t, a.bone[s], a.bone[index.neighbours[s][dir]]}];
+        }
+      }
+  for (const auto& [k, v] : wrong_by)
+    if (v > 20)
+      std::printf("  wrong cut in %s: %s | %s: %d\n", model.tree.bone_name(bones[std::get<0>(k)]).c_str(),
+                  model.tree.bone_name(bones[std::get<1>(k)]).c_str(),
+                  model.tree.bone_name(bones[std::get<2>(k)]).c_str(), v);
   std::printf("%s: %lld cut pairs join voxels of one true bone\n", kind.c_str(), (long long)wrong_cuts);
 }
 
-// Regression floors just under the measured accuracy (humanoid 0.872, quadruped 0.695 at
-// seed 7). Far from the 97% the meshing step wants: the truth labels by nearest
-// primitive, and the node spheres (the toy's belly, chest and head radii) make the bone
-// shapes overlap the neighbouring primitives; see SKELSEG_CONFUSION=1 for the pairs.
-TEST(SegmentTruth, Humanoid) { check_toy("humanoid", 0.85); }
-TEST(SegmentTruth, Quadruped) { check_toy("quadruped", 0.67); }
+// Regression floors just under the measured accuracy at seed 7: humanoid 0.868,
+// quadruped 0.964 (0.872 and 0.695 while ties were judged by the full bone hulls, which
+// gave the head sphere to head->nose and the rump to pelvis->tail_mid). The humanoid's
+// rest: the truth's belly sphere bulges out of the pelvis->spine hull where the paws
+// press on it, so those belly voxels are geodesically nearer the forearm seeds (the wrong
+// cuts), and the chest's neck end goes to neck->head. SKELSEG_CONFUSION=1 prints the
+// confused bone pairs and where cuts split one true bone.
+TEST(SegmentTruth, Humanoid) { check_toy("humanoid", 0.86); }
+TEST(SegmentTruth, Quadruped) { check_toy("quadruped", 0.96); }
 
 }  // namespace

@@ -6,11 +6,16 @@
 //      lowest bone index; -1 where every field is +infinity (a part no seed reaches);
 //      `unreachable` counts those; voxels_per_bone counts the rest.
 // Tie-break (optional, index and shapes both given, shapes[b] = bone b's shape in world
-//   coordinates): bones sharing a node share that node's sphere, so the voxels inside it
-//   are seeds (distance 0) of several bones at once and "lowest index" would hand a big
-//   node sphere (a plush toy's belly or head) to one arbitrary bone. With shapes, equal
-//   distances go to the bone whose shape holds the voxel centre deepest (least
-//   BoneShape::signed_distance), then to the lowest index.
+//   coordinates, built parent first: BoneShape(parent node, r, child node, r)): bones
+//   sharing a node share that node's sphere, so the voxels inside it are seeds (distance
+//   0) of several bones at once and "lowest index" would hand a big node sphere (a plush
+//   toy's belly or head) to one arbitrary bone. With shapes, equal distances go to the
+//   bone whose judged shape holds the voxel centre deepest (least signed distance), then
+//   to the lowest index. The judged shape is the bone's hull with its parent-end radius
+//   capped at its child-end radius: a node sphere is sized for the body at that node,
+//   not for each thin bone leaving it (tail, hip, shoulder, nose), which the full hull
+//   would hand the whole sphere. Measured on the synthetic toys (test_segment_truth):
+//   quadruped label accuracy 0.695 -> 0.964, humanoid 0.872 -> 0.868.
 #pragma once
 
 #include <cstdint>
