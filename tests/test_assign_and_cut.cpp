@@ -57,6 +57,29 @@ TEST(AssignBones, NearestBoneTiesToLowestAndUnreachable) {
   EXPECT_THROW(assign_bones({{1, 2}, {1}}), std::invalid_argument);
 }
 
+// A thin branch (a tail) leaving a big body sphere: a voxel inside that sphere, 15 mm up
+// the branch's axis, is a distance-0 seed of both bones. The branch's full hull holds it
+// deeper (22.5 mm from its cone vs 15 mm from the body capsule), but the sphere is the
+// body's: judged with its parent end capped at its 5 mm tip, the branch holds it 5 mm deep.
+TEST(AssignBones, ThinBranchDoesNotWinTheBodySphereItLeaves) {
+  VolumeGrid grid;
+  grid.dims = Eigen::Vector3i(1, 1, 1);
+  grid.voxel_size = 0.001;
+  const Eigen::Vector3d p(0, 0.015, 0);
+  grid.grid_to_world = Eigen::Translation3d(p - grid.voxel_center_world(0, 0, 0));
+  const SolidIndex index = make_solid_index(grid, std::vector<uint8_t>{1});
+  ASSERT_NEAR((index.center_world(0) - p).norm(), 0.0, 1e-12);
+  const std::vector<BoneShape> shapes = {
+      BoneShape(Eigen::Vector3d::Zero(), 0.03, Eigen::Vector3d(0.04, 0, 0), 0.03),   // body
+      BoneShape(Eigen::Vector3d::Zero(), 0.03, Eigen::Vector3d(0, 0.05, 0), 0.005)}; // tail
+  ASSERT_LT(shapes[1].signed_distance(p), shapes[0].signed_distance(p));  // the full hulls
+  const std::vector<std::vector<float>> d = {{0.0f}, {0.0f}};
+  EXPECT_EQ(assign_bones(d, &index, &shapes).bone, (std::vector<int32_t>{0}));
+  // Reversed order: the rule, not the lowest index, decides.
+  const std::vector<BoneShape> reversed = {shapes[1], shapes[0]};
+  EXPECT_EQ(assign_bones(d, &index, &reversed).bone, (std::vector<int32_t>{1}));
+}
+
 // Two legs: bars x in [4,12) and [12,20) touching at the x = 11|12 face, y in [0, 40),
 // joined by a hip block y in [40, 48). Tree: pelvis -> l_hip -> l_foot, pelvis -> r_hip
 // -> r_foot; bones 0 = pelvis->l_hip, 1 = l_hip->l_foot, 2 = pelvis->r_hip,
