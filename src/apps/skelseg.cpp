@@ -159,15 +159,8 @@ void add_fuse(CLI::App& app, int* result) {
       nlohmann::json config_json = config->empty() ? nlohmann::json(nullptr) : read_json_file(*config);
       StageOptions options = resolve_stage_options(registry, config_json, config_name);
       const nlohmann::json& fusion = options_for(options, *registry.find("fuse_tsdf"));
-      FuseOptions fuse;
-      VolumeGrid grid;
-      try {
-        fuse = fuse_options_from_json(fusion);
-        grid = volume_grid_from_json(fusion, s);
-      } catch (const InputError& e) {
-        if (e.file() != "config") throw;
-        throw InputError(config_name, e.field(), e.message());
-      }
+      FuseOptions fuse = with_config_file(config_name, [&] { return fuse_options_from_json(fusion); });
+      VolumeGrid grid = with_config_file(config_name, [&] { return volume_grid_from_json(fusion, s); });
       FuseStats stats;
       TsdfVolume volume = fuse_tsdf(s, grid, fuse, &stats);
       write_tsdf_vdb(*out, volume);

@@ -42,4 +42,16 @@ class InternalError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Stages read their options without knowing the config file's name and name it
+// "config" in errors; whoever knows the real name runs them through this.
+template <class F>
+auto with_config_file(const std::string& config_file, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    if (e.file() != "config") throw;
+    throw InputError(config_file, e.field(), e.message());
+  }
+}
+
 }  // namespace skelseg

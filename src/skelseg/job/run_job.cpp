@@ -35,17 +35,6 @@ namespace {
 
 const char* kConfigFormat = "skelseg-config/1";
 
-// Stage options use "config" as their file name; the job knows the real one.
-template <class F>
-auto with_config_name(const std::string& config_name, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const InputError& e) {
-    if (e.file() != "config") throw;
-    throw InputError(config_name, e.field(), e.message());
-  }
-}
-
 nlohmann::json read_config(const std::optional<fs::path>& path) {
   if (!path) return nullptr;
   nlohmann::json config = read_json_file(*path);
@@ -172,7 +161,7 @@ JobResult run_job(const JobSpec& spec) {
     if (!r.hit) fields["why"] = r.why;
     log_info("stage_finished", "stage " + r.name + (r.item.empty() ? "" : " [" + r.item + "]") + " done", fields);
   };
-  PipelineResult result = with_config_name(config_name, [&] { return run_pipeline(pipeline, inputs, options, settings); });
+  PipelineResult result = with_config_file(config_name, [&] { return run_pipeline(pipeline, inputs, options, settings); });
 
   // 3. Outputs, then the report, into the temp folder; then swap it into place.
   JobResult job;
