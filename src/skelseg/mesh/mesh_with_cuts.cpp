@@ -1,0 +1,522 @@
+#include "skelseg/mesh/mesh_with_cuts.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+#include "skelseg/core/error.h"
+#include "skelseg/mesh/connected_parts.h"
+
+namespace skelseg {
+
+void MeshWithCutsOptions::check() const {
+  if (cut_threshold < 1) throw InputError("mesh options", "cut_threshold", "must be at least 1");
+  if (!(cut_gap_voxels >= 0 && cut_gap_voxels < 0.9))
+    throw InputError("mesh options", "cut_gap_voxels", "must be in [0, 0.9)");
+  if (!(min_edge_fraction > 0 && min_edge_fraction < 0.25))
+    throw InputError("mesh options", "min_edge_fraction", "must be in (0, 0.25)");
+}
+
+namespace {
+
+constexpr int16_t kExterior = -2;
+
+// The six Kuhn tetrahedra of a cube, as chains of corner bit sets (x = 1, y = 2, z = 4)
+// from corner 0 to corner 7: each tetrahedron's corners are nested sets, so every edge and
+// face is named by its smallest corner and the bits it adds, the same from every cube.
+constexpr int kKuhn[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
+                             {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+
+// Points of a tetrahedron's corner-cell subdivision: E0..E5 on its edges, F0..F3 on its
+// faces (face q omits corner q), T at its centre.
+constexpr int kEdgeCorners[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+constexpr int kFaceCorners[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+constexpr int kPointF = 6, kPointT = 10, kPoints = 11;
+
+int edge_of(int a, int b) {
+  if (a > b) std::swap(a, b);
+  static constexpr int table[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+  return table[a][b];
+}
+
+struct VertexRecord {
+  uint64_t key;
+  Eigen::Vector3d voxel_position;  // continuous voxel coordinates (centres at integers)
+  int32_t bone;
+  int64_t dense_voxel;  // the solid voxel the bone comes from
+};
+
+struct SlabOutput {
+  std::vector<VertexRecord> vertices;  // unique keys within the slab
+  std::vector<std::array<uint64_t, 3>> triangles;
+  int64_t surface_triangles = 0, cut_triangles = 0;
+};
+
+class Mesher {
+ public:
+  Mesher(const CleanVolume& clean, const std::vector<int16_t>& material,
+         const std::vector<std::vector<int>>& graph, const MeshWithCutsOptions& options)
+      : clean_(clean), material_(material), graph_(graph), options_(options), dims_(clean.grid.dims) {}
+
+  void run_slab(int k0, int k1, SlabOutput& out) const {
+    Slab slab{out, {}};
+    for (int k = k0; k < k1; ++k)
+      for (int j = -1; j < dims_.y(); ++j)
+        for (int i = -1; i < dims_.x(); ++i) cube(slab, i, j, k);
+  }
+
+ private:
+  struct Slab {
+    SlabOutput& out;
+    std::unordered_map<uint64_t, int> seen;  // key -> index in out.vertices
+  };
+
+  int16_t material(int i, int j, int k) const {
+    if (i < 0 || j < 0 || k < 0 || i >= dims_.x() || j >= dims_.y() || k >= dims_.z()) return kExterior;
+    return material_[clean_.grid.index(i, j, k)];
+  }
+  float sdf(const Eigen::Vector3i& v) const {
+    if ((v.array() < 0).any() || (v.array() >= dims_.array()).any()) return float(clean_.grid.voxel_size);
+    return clean_.sdf[clean_.grid.index(v.x(), v.y(), v.z())];
+  }
+  // Linear index in the grid padded by one voxel on every side (keys of outside corners).
+  uint64_t padded(const Eigen::Vector3i& v) const {
+    return (uint64_t(v.z() + 1) * uint64_t(dims_.y() + 2) + uint64_t(v.y() + 1)) * uint64_t(dims_.x() + 2) +
+           uint64_t(v.x() + 1);
+  }
+  // Two solid materials are one region unless a cut separates them. Unreached voxels
+  // (-1) join everything: they have no bone to disagree with.
+  bool joined(int16_t a, int16_t b) const {
+    if (a == b || a < 0 || b < 0) return true;
+    const int d = graph_[a][b];
+    return d >= 0 && d < options_.cut_threshold;
+  }
+  bool kept(int16_t a, int16_t b) const {
+    if (a == b) return false;
+    if (a == kExterior || b == kExterior) return true;
+    return !joined(a, b);
+  }
+
+  // The representative (smallest material) of f's group among the solid materials given.
+  int16_t side_of(int16_t f, const int16_t* mats, int n) const {
+    int16_t list[4];
+    int count = 0;
+    for (int a = 0; a < n; ++a) {
+      if (mats[a] == kExterior) continue;
+      bool dup = false;
+      for (int b = 0; b < count; ++b) dup |= list[b] == mats[a];
+      if (!dup) list[count++] = mats[a];
+    }
+    // Flood from f (at most four materials).
+    bool in[4] = {false, false, false, false};
+    for (int a = 0; a < count; ++a) in[a] = list[a] == f;
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (int a = 0; a < count; ++a) {
+        if (in[a]) continue;
+        for (int b = 0; b < count; ++b)
+          if (in[b] && joined(list[a], list[b])) {
+            in[a] = grew = true;
+            break;
+          }
+      }
+    }
+    int16_t rep = f;
+    for (int a = 0; a < count; ++a)
+      if (in[a]) rep = std::min(rep, list[a]);
+    return rep;
+  }
+
+  struct TetCorners {
+    int bits[4];
+    Eigen::Vector3i voxel[4];
+    int16_t mat[4];
+  };
+
+  // Continuous voxel position of edge (a, b)'s vertex on material f's side.
+  Eigen::Vector3d edge_point(const TetCorners& t, int a, int b, int16_t f) const {
+    if (t.mat[a] != f) std::swap(a, b);
+    const Eigen::Vector3d pa = t.voxel[a].cast<double>(), pb = t.voxel[b].cast<double>();
+    double s;
+    if (t.mat[b] == kExterior) {
+      const double fa = sdf(t.voxel[a]), fb = sdf(t.voxel[b]);
+      s = (fa < 0 && fb > 0) ? fa / (fa - fb) : 0.5;
+      s = std::clamp(s, options_.min_edge_fraction, 1.0 - options_.min_edge_fraction);
+    } else {
+      // The same fraction on every edge, so a cut across a flat contact gives flat sheets.
+      s = 0.5 - 0.5 * options_.cut_gap_voxels;
+    }
+    return pa + s * (pb - pa);
+  }
+
+  // Mean of the edge vertices, on the given corners' edges, that belong to side rep.
+  Eigen::Vector3d junction_point(const TetCorners& t, const int* corners, int n, int16_t rep) const {
+    int16_t mats[4];
+    for (int x = 0; x < n; ++x) mats[x] = t.mat[corners[x]];
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (int x = 0; x < n; ++x)
+      for (int y = x + 1; y < n; ++y) {
+        const int a = corners[x], b = corners[y];
+        if (!kept(t.mat[a], t.mat[b])) continue;
+        for (int end : {a, b}) {
+          const int16_t e = t.mat[end];
+          if (e != kExterior && side_of(e, mats, n) == rep) {
+            sum += edge_point(t, a, b, e);
+            ++count;
+          }
+        }
+      }
+    if (count == 0) throw InternalError("mesh_with_cuts: a junction vertex without edge vertices");
+    return sum / count;
+  }
+
+  // The vertex of point p (E, F or T) for the side of material f; added once per slab.
+  uint64_t vertex(Slab& slab, const TetCorners& t, uint64_t cube_key, int tet, int p, int16_t f) const {
+    int corners[4];
+    int n;
+    uint64_t element;
+    uint64_t type;
+    if (p < kPointF) {
+      corners[0] = kEdgeCorners[p][0];
+      corners[1] = kEdgeCorners[p][1];
+      n = 2;
+      element = padded(t.voxel[corners[0]]) * 8 + uint64_t(t.bits[corners[1]] ^ t.bits[corners[0]]);
+      type = 1;
+    } else if (p < kPointT) {
+      const int q = p - kPointF;
+      for (int x = 0; x < 3; ++x) corners[x] = kFaceCorners[q][x];
+      n = 3;
+      element = padded(t.voxel[corners[0]]) * 64 +
+                uint64_t(t.bits[corners[1]] ^ t.bits[corners[0]]) * 8 +
+                uint64_t(t.bits[corners[2]] ^ t.bits[corners[0]]);
+      type = 2;
+    } else {
+      for (int x = 0; x < 4; ++x) corners[x] = x;
+      n = 4;
+      element = cube_key * 6 + uint64_t(tet);
+      type = 3;
+    }
+    int16_t mats[4];
+    for (int x = 0; x < n; ++x) mats[x] = t.mat[corners[x]];
+    const int16_t rep = (p < kPointF) ? f : side_of(f, mats, n);
+    const uint64_t key = (type << 62) | (element << 16) | uint64_t(uint16_t(rep + 2));
+    auto [it, inserted] = slab.seen.emplace(key, int(slab.out.vertices.size()));
+    if (!inserted) return key;
+    VertexRecord r;
+    r.key = key;
+    int source;
+    if (p < kPointF) {
+      r.voxel_position = edge_point(t, corners[0], corners[1], f);
+      source = t.mat[corners[0]] == f ? corners[0] : corners[1];
+    } else {
+      r.voxel_position = junction_point(t, corners, n, rep);
+      // The vertex is shared by the sheets of every material of its group, which may
+      // include bones a cut separates (the tip of a slit): take the group's most central
+      // bone (least greatest graph distance to the others), then the nearest such corner,
+      // so no triangle spans a cut.
+      int spread[4];
+      int least = 1 << 30;
+      for (int x = 0; x < n; ++x) {
+        const int16_t mx = t.mat[corners[x]];
+        spread[x] = 1 << 30;
+        if (mx == kExterior || side_of(mx, mats, n) != rep) continue;
+        spread[x] = 0;
+        for (int y = 0; y < n; ++y) {
+          const int16_t my = t.mat[corners[y]];
+          if (my == kExterior || side_of(my, mats, n) != rep) continue;
+          spread[x] = std::max(spread[x], (mx < 0 || my < 0) ? (mx == my ? 0 : 1 << 20) : graph_[mx][my]);
+        }
+        least = std::min(least, spread[x]);
+      }
+      source = -1;
+      double best = 0;
+      for (int x = 0; x < n; ++x) {
+        if (spread[x] != least) continue;
+        const int c = corners[x];
+        const double d = (t.voxel[c].cast<double>() - r.voxel_position).squaredNorm();
+        if (source < 0 || d < best) source = c, best = d;
+      }
+    }
+    r.bone = t.mat[source];
+    r.dense_voxel = int64_t(clean_.grid.index(t.voxel[source].x(), t.voxel[source].y(), t.voxel[source].z()));
+    slab.out.vertices.push_back(r);
+    return key;
+  }
+
+  // Reference position of a point in the barycentric subdivision (unit-cube corners), for
+  // orienting triangles: never degenerate, whatever the sdf does to the real positions.
+  static Eigen::Vector3d reference(const TetCorners& t, int p) {
+    auto corner = [&](int c) {
+      return Eigen::Vector3d(t.bits[c] & 1, (t.bits[c] >> 1) & 1, (t.bits[c] >> 2) & 1);
+    };
+    if (p < kPointF) return 0.5 * (corner(kEdgeCorners[p][0]) + corner(kEdgeCorners[p][1]));
+    if (p < kPointT) {
+      const int q = p - kPointF;
+      return (corner(kFaceCorners[q][0]) + corner(kFaceCorners[q][1]) + corner(kFaceCorners[q][2])) / 3.0;
+    }
+    return (corner(0) + corner(1) + corner(2) + corner(3)) / 4.0;
+  }
+
+  void cube(Slab& slab, int i, int j, int k) const {
+    int16_t m[8];
+    bool uniform = true;
+    for (int c = 0; c < 8; ++c) {
+      m[c] = material(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+      uniform &= m[c] == m[0];
+    }
+    if (uniform) return;
+    const uint64_t cube_key = padded(Eigen::Vector3i(i, j, k));
+    for (int tet = 0; tet < 6; ++tet) {
+      TetCorners t;
+      for (int a = 0; a < 4; ++a) {
+        const int b = kKuhn[tet][a];
+        t.bits[a] = b;
+        t.voxel[a] = Eigen::Vector3i(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
+        t.mat[a] = m[b];
+      }
+      tetrahedron(slab, t, cube_key, tet);
+    }
+  }
+
+  void tetrahedron(Slab& slab, const TetCorners& t, uint64_t cube_key, int tet) const {
+    int16_t distinct[4];
+    int nd = 0;
+    for (int a = 0; a < 4; ++a) {
+      bool dup = false;
+      for (int b = 0; b < nd; ++b) dup |= distinct[b] == t.mat[a];
+      if (!dup) distinct[nd++] = t.mat[a];
+    }
+    if (nd < 2) return;
+    for (int x = 0; x < nd; ++x)
+      for (int y = x + 1; y < nd; ++y) {
+        const int16_t mx = distinct[x], my = distinct[y];
+        if (!kept(mx, my)) continue;
+        interface(slab, t, cube_key, tet, nd, mx, my);
+      }
+  }
+
+  // The interface between materials mx and my inside one tetrahedron: its boundary on the
+  // tetrahedron's faces, closed (two materials: 3 or 4 edge points) or ending on face points
+  // (three or four materials: closed through the centre T).
+  void interface(Slab& slab, const TetCorners& t, uint64_t cube_key, int tet, int nd, int16_t mx,
+                 int16_t my) const {
+    int neighbours[kPoints][2];
+    int degree[kPoints] = {0};
+    auto link = [&](int p, int q) {
+      if (degree[p] >= 2 || degree[q] >= 2) throw InternalError("mesh_with_cuts: interface is not a path");
+      neighbours[p][degree[p]++] = q;
+      neighbours[q][degree[q]++] = p;
+    };
+    auto pair_edge = [&](int a, int b) {
+      return (t.mat[a] == mx && t.mat[b] == my) || (t.mat[a] == my && t.mat[b] == mx);
+    };
+    for (int q = 0; q < 4; ++q) {
+      const int* fc = kFaceCorners[q];
+      const int16_t a = t.mat[fc[0]], b = t.mat[fc[1]], c = t.mat[fc[2]];
+      const int nf = 1 + (b != a) + (c != a && c != b);
+      if (nf == 2) {
+        int crossing[2], count = 0;
+        for (int x = 0; x < 3; ++x)
+          for (int y = x + 1; y < 3; ++y)
+            if (pair_edge(fc[x], fc[y])) crossing[count++] = edge_of(fc[x], fc[y]);
+        if (count == 2) link(crossing[0], crossing[1]);
+      } else if (nf == 3) {
+        for (int x = 0; x < 3; ++x)
+          for (int y = x + 1; y < 3; ++y)
+            if (pair_edge(fc[x], fc[y])) link(edge_of(fc[x], fc[y]), kPointF + q);
+      }
+    }
+    // Walk the path (or cycle).
+    int start = -1;
+    for (int p = 0; p < kPoints; ++p)
+      if (degree[p] == 1) {
+        start = p;
+        break;
+      }
+    const bool closed = start < 0;
+    if (closed)
+      for (int p = 0; p < kPointF; ++p)
+        if (degree[p] == 2) {
+          start = p;
+          break;
+        }
+    if (start < 0) throw InternalError("mesh_with_cuts: empty interface");
+    int path[kPoints];
+    int length = 0;
+    for (int prev = -1, p = start;;) {
+      path[length++] = p;
+      int next = -1;
+      for (int d = 0; d < degree[p]; ++d)
+        if (neighbours[p][d] != prev) next = neighbours[p][d];
+      if (next < 0 || next == start || length >= kPoints) break;
+      prev = p;
+      p = next;
+    }
+    int links = 0;
+    for (int p = 0; p < kPoints; ++p) links += degree[p];
+    if (links / 2 != (closed ? length : length - 1) || closed != (nd == 2)) throw InternalError("mesh_with_cuts: interface of unexpected shape");
+
+    std::array<int, 3> tris[kPoints];
+    int count = 0;
+    if (closed) {
+      for (int x = 1; x + 1 < length; ++x) tris[count++] = {path[0], path[x], path[x + 1]};
+    } else {
+      for (int x = 0; x + 1 < length; ++x) tris[count++] = {kPointT, path[x], path[x + 1]};
+    }
+    const bool surface = mx == kExterior || my == kExterior;
+    for (int side = 0; side < 2; ++side) {
+      const int16_t f = side == 0 ? mx : my;
+      if (f == kExterior) continue;
+      for (int x = 0; x < count; ++x) {
+        // Wind so the normal points from f's corners towards o's.
+        Eigen::Vector3d dir = Eigen::Vector3d::Zero();
+        for (int p : tris[x]) {
+          if (p >= kPointF) continue;
+          const int a = kEdgeCorners[p][0], b = kEdgeCorners[p][1];
+          const int from = t.mat[a] == f ? a : b, to = from == a ? b : a;
+          dir += Eigen::Vector3d(t.bits[to] & 1, (t.bits[to] >> 1) & 1, (t.bits[to] >> 2) & 1) -
+                 Eigen::Vector3d(t.bits[from] & 1, (t.bits[from] >> 1) & 1, (t.bits[from] >> 2) & 1);
+        }
+        const Eigen::Vector3d r0 = reference(t, tris[x][0]), r1 = reference(t, tris[x][1]),
+                              r2 = reference(t, tris[x][2]);
+        const bool flip = (r1 - r0).cross(r2 - r0).dot(dir) < 0;
+        std::array<uint64_t, 3> tri;
+        for (int c = 0; c < 3; ++c) tri[c] = vertex(slab, t, cube_key, tet, tris[x][c], f);
+        if (flip) std::swap(tri[1], tri[2]);
+        slab.out.triangles.push_back(tri);
+        (surface ? slab.out.surface_triangles : slab.out.cut_triangles) += 1;
+      }
+    }
+  }
+
+  const CleanVolume& clean_;
+  const std::vector<int16_t>& material_;
+  const std::vector<std::vector<int>>& graph_;
+  const MeshWithCutsOptions& options_;
+  Eigen::Vector3i dims_;
+};
+
+// A cut whose contact lies wholly inside the solid (two far bones meeting deep inside,
+// the bones between them all around) closes into a crack: a part of its own that encloses
+// no material (signed volume <= 0: a void, or zero with no gap). It separates nothing and
+// would only put hidden sheets inside the character, so it goes.
+void remove_internal_cracks(Mesh& mesh, double voxel_size, MeshCutCounts& counts) {
+  const int parts = connected_parts(mesh);
+  std::vector<double> volume(size_t(parts), 0.0);
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>(), b = mesh.positions[t[1]].cast<double>(),
+                          c = mesh.positions[t[2]].cast<double>();
+    volume[size_t(mesh.part[t[0]])] += a.dot(b.cross(c)) / 6.0;
+  }
+  // A real part holds at least a fraction of a voxel; a crack, zero or less.
+  const double smallest = 1e-3 * voxel_size * voxel_size * voxel_size;
+  std::vector<int32_t> remap(mesh.positions.size(), -1);
+  int32_t kept = 0;
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
+    if (volume[size_t(mesh.part[v])] > smallest) remap[v] = kept++;
+  if (size_t(kept) == mesh.positions.size()) return;
+  for (int p = 0; p < parts; ++p) counts.cracks_removed += volume[size_t(p)] <= smallest;
+  auto compact = [&](auto& values) {
+    for (size_t v = 0; v < remap.size(); ++v)
+      if (remap[v] >= 0) values[size_t(remap[v])] = values[v];
+    values.resize(size_t(kept));
+  };
+  compact(mesh.positions);
+  compact(mesh.bone);
+  compact(mesh.solid_voxel);
+  size_t out = 0;
+  for (const auto& t : mesh.triangles) {
+    if (remap[t[0]] < 0) {
+      counts.cut_triangles -= 1;  // cracks are made of cut sheets only
+      continue;
+    }
+    mesh.triangles[out++] = {remap[t[0]], remap[t[1]], remap[t[2]]};
+  }
+  mesh.triangles.resize(out);
+  connected_parts(mesh);
+}
+
+}  // namespace
+
+Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std::vector<int32_t>& bone_of_solid,
+                    const std::vector<std::vector<int>>& bone_graph_distance, const Eigen::Isometry3d& world_to_model,
+                    const MeshWithCutsOptions& options, MeshCutCounts* counts) {
+  options.check();
+  const VolumeGrid& grid = clean.grid;
+  if (!(index.grid == grid) || clean.sdf.size() != grid.count() || clean.solid.size() != grid.count())
+    throw InternalError("mesh_with_cuts: the solid index and the cleaned volume disagree");
+  if (bone_of_solid.size() != size_t(index.size()))
+    throw InternalError("mesh_with_cuts: one bone per solid voxel expected");
+  const int bones = int(bone_graph_distance.size());
+  if (bones > 32000) throw InputError("skeleton", "", "too many bones for the mesher (at most 32000)");
+
+  std::vector<int16_t> material(grid.count(), kExterior);
+  for (int32_t s = 0; s < index.size(); ++s) {
+    const int32_t b = bone_of_solid[s];
+    if (b < -1 || b >= bones) throw InternalError("mesh_with_cuts: bone index out of range");
+    material[size_t(index.dense[s])] = int16_t(b);
+  }
+
+  // Slabs of cube layers in z, each with its own vertex table; merged by key below so the
+  // result does not depend on the thread count.
+  const int layers = grid.dims.z() + 1;  // cube layers k = -1 .. nz-1
+  const int slab_layers = 8;
+  const int slabs = (layers + slab_layers - 1) / slab_layers;
+  std::vector<SlabOutput> outputs(static_cast<size_t>(slabs));
+  Mesher mesher(clean, material, bone_graph_distance, options);
+  tbb::parallel_for(0, slabs, [&](int s) {
+    const int k0 = -1 + s * slab_layers;
+    mesher.run_slab(k0, std::min(k0 + slab_layers, grid.dims.z()), outputs[size_t(s)]);
+  });
+
+  std::vector<VertexRecord> records;
+  size_t triangle_count = 0;
+  for (const SlabOutput& o : outputs) {
+    records.insert(records.end(), o.vertices.begin(), o.vertices.end());
+    triangle_count += o.triangles.size();
+  }
+  tbb::parallel_sort(records.begin(), records.end(),
+                     [](const VertexRecord& a, const VertexRecord& b) { return a.key < b.key; });
+  records.erase(std::unique(records.begin(), records.end(),
+                            [](const VertexRecord& a, const VertexRecord& b) { return a.key == b.key; }),
+                records.end());
+
+  Mesh mesh;
+  const size_t n = records.size();
+  mesh.positions.resize(n);
+  mesh.bone.resize(n);
+  mesh.solid_voxel.resize(n);
+  const Eigen::Affine3d voxel_to_model =
+      world_to_model * grid.grid_to_world * Eigen::Scaling(grid.voxel_size) * Eigen::Translation3d(0.5, 0.5, 0.5);
+  tbb::parallel_for(size_t(0), n, [&](size_t v) {
+    const VertexRecord& r = records[v];
+    mesh.positions[v] = (voxel_to_model * r.voxel_position).cast<float>();
+    mesh.bone[v] = r.bone;
+    const Eigen::Vector3i c(int(r.dense_voxel % grid.dims.x()), int((r.dense_voxel / grid.dims.x()) % grid.dims.y()),
+                            int(r.dense_voxel / (int64_t(grid.dims.x()) * grid.dims.y())));
+    mesh.solid_voxel[v] = index.find(c.x(), c.y(), c.z());
+  });
+  mesh.triangles.reserve(triangle_count);
+  auto find = [&](uint64_t key) {
+    auto it = std::lower_bound(records.begin(), records.end(), key,
+                               [](const VertexRecord& r, uint64_t k) { return r.key < k; });
+    return int32_t(it - records.begin());
+  };
+  MeshCutCounts c;
+  for (const SlabOutput& o : outputs) {
+    for (const auto& tri : o.triangles) mesh.triangles.push_back({find(tri[0]), find(tri[1]), find(tri[2])});
+    c.surface_triangles += o.surface_triangles;
+    c.cut_triangles += o.cut_triangles;
+  }
+  remove_internal_cracks(mesh, grid.voxel_size, c);
+  if (counts) *counts = c;
+  return mesh;
+}
+
+}  // namespace skelseg
