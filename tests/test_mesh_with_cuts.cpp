@@ -57,6 +57,7 @@ Result run(const Volume& v, int bones, int threshold, double gap = 0.2) {
   MeshWithCutsOptions options;
   options.cut_threshold = threshold;
   options.cut_gap_voxels = gap;
+  options.min_part_voxels = 0;  // random labellings make tiny parts on purpose
   Result r;
   r.mesh = mesh_with_cuts(v.clean, index, bone_of_solid, chain(bones), Eigen::Isometry3d::Identity(), options,
                           &r.counts);

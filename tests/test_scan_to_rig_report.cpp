@@ -57,8 +57,14 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
     bone_items += s["name"] == "distance" ? 1 : 0;
   }
   EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "index", "radii",
-                                              "distance", "segment"}));
+                                              "distance", "segment", "mesh"}));
   EXPECT_EQ(bone_items, 17u);
+
+  // Mesh: closed, a few parts at most (the toy, and specks the clean-up keeps).
+  EXPECT_TRUE(report["mesh"]["watertight"].get<bool>()) << report["mesh"];
+  EXPECT_EQ(report["mesh"]["open_edges"].get<int64_t>(), 0);
+  EXPECT_GT(report["mesh"]["triangles"].get<int64_t>(), 10000);
+  EXPECT_LE(report["mesh"]["parts"].get<int64_t>(), 5);
 
   // Segmentation: (nearly) every solid voxel is reached by some bone: only specks cut off
   // from the toy (the clean-up keeps small floating pieces) are not; every bone owns voxels.

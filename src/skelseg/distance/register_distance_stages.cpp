@@ -85,7 +85,7 @@ BoneField ArtifactTraits<BoneField>::deserialize(const std::string& bytes) {
 std::string ArtifactTraits<Segmentation>::serialize(const Segmentation& s) {
   ByteWriter w("SKSEGM01");
   w.json({{"unreachable", s.unreachable}, {"adjacent_pairs", s.adjacent_pairs}, {"cut_pairs", s.cut_pairs},
-          {"voxels", s.bone.size()}, {"voxels_per_bone", s.voxels_per_bone}});
+          {"cut_threshold", s.cut_threshold}, {"voxels", s.bone.size()}, {"voxels_per_bone", s.voxels_per_bone}});
   w.array(s.bone);
   w.array(s.cut_mask);
   return w.take();
@@ -98,6 +98,7 @@ Segmentation ArtifactTraits<Segmentation>::deserialize(const std::string& bytes)
   s.unreachable = h.at("unreachable").get<int64_t>();
   s.adjacent_pairs = h.at("adjacent_pairs").get<int64_t>();
   s.cut_pairs = h.at("cut_pairs").get<int64_t>();
+  s.cut_threshold = h.at("cut_threshold").get<int32_t>();
   s.voxels_per_bone = h.at("voxels_per_bone").get<std::vector<int64_t>>();
   const size_t n = h.at("voxels").get<size_t>();
   s.bone = r.array<int32_t>(n);
@@ -182,7 +183,7 @@ void register_distance_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "assign_and_cut";
-    s.version = 1;
+    s.version = 2;  // 2: the artifact records its cut threshold
     s.options_section = "segment";
     s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
@@ -211,6 +212,7 @@ void register_distance_stages(StageRegistry& registry) {
       seg.unreachable = assignment.unreachable;
       seg.adjacent_pairs = cuts.adjacent_pairs;
       seg.cut_pairs = cuts.cut_pairs;
+      seg.cut_threshold = cut_options.threshold;
       nlohmann::json counts = {{"unreachable", seg.unreachable},
                                {"adjacent_pairs", seg.adjacent_pairs},
                                {"cut_pairs", seg.cut_pairs}};

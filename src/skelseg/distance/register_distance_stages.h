@@ -42,6 +42,7 @@ struct Segmentation {
   int64_t unreachable = 0;
   int64_t adjacent_pairs = 0;
   int64_t cut_pairs = 0;
+  int32_t cut_threshold = 3;       // the graph distance the cuts were made at (the mesher uses it)
 };
 
 template <>

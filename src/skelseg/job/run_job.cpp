@@ -20,6 +20,8 @@
 #include "skelseg/io/read_scan.h"
 #include "skelseg/job/builtin_pipelines.h"
 #include "skelseg/job/write_outputs.h"
+#include "skelseg/mesh/check_mesh_edges.h"
+#include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/pipeline/cache.h"
 #include "skelseg/pipeline/read_pipeline.h"
 #include "skelseg/pipeline/resolve_stage_options.h"
@@ -80,6 +82,13 @@ void add_report_section(nlohmann::json& report, const std::string& kind, const A
                               {"unreachable_voxels", g.unreachable},
                               {"adjacent_pairs", g.adjacent_pairs},
                               {"cut_pairs", g.cut_pairs}};
+  } else if (kind == "mesh") {
+    const Mesh& m = value_of<Mesh>(artifact);
+    const MeshEdgeCheck edges = check_mesh_edges(m);
+    int parts = 0;
+    for (int32_t p : m.part) parts = std::max(parts, p + 1);
+    report["mesh"] = {{"vertices", m.positions.size()}, {"triangles", m.triangles.size()},
+                      {"parts", parts}, {"open_edges", edges.open_edges}, {"watertight", edges.watertight()}};
   } else if (kind == "skeleton") {
     const Skeleton3d& s = value_of<Skeleton3d>(artifact);
     std::optional<Eigen::Isometry3d> w2m;

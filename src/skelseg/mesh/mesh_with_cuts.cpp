@@ -18,6 +18,7 @@ void MeshWithCutsOptions::check() const {
   if (cut_threshold < 1) throw InputError("mesh options", "cut_threshold", "must be at least 1");
   if (!(cut_gap_voxels >= 0 && cut_gap_voxels < 0.9))
     throw InputError("mesh options", "cut_gap_voxels", "must be in [0, 0.9)");
+  if (!(min_part_voxels >= 0)) throw InputError("mesh options", "min_part_voxels", "must be at least 0");
   if (!(min_edge_fraction > 0 && min_edge_fraction < 0.25))
     throw InputError("mesh options", "min_edge_fraction", "must be in (0, 0.25)");
 }
@@ -405,8 +406,9 @@ class Mesher {
 // A cut whose contact lies wholly inside the solid (two far bones meeting deep inside,
 // the bones between them all around) closes into a crack: a part of its own that encloses
 // no material (signed volume <= 0: a void, or zero with no gap). It separates nothing and
-// would only put hidden sheets inside the character, so it goes.
-void remove_internal_cracks(Mesh& mesh, double voxel_size, MeshCutCounts& counts) {
+// would only put hidden sheets inside the character, so it goes. So do specks: parts
+// enclosing less than min_part_voxels (floating crumbs the clean-up keeps).
+void remove_cracks_and_specks(Mesh& mesh, double voxel_size, double min_part_voxels, MeshCutCounts& counts) {
   const int parts = connected_parts(mesh);
   std::vector<double> volume(size_t(parts), 0.0);
   for (const auto& t : mesh.triangles) {
@@ -415,13 +417,17 @@ void remove_internal_cracks(Mesh& mesh, double voxel_size, MeshCutCounts& counts
     volume[size_t(mesh.part[t[0]])] += a.dot(b.cross(c)) / 6.0;
   }
   // A real part holds at least a fraction of a voxel; a crack, zero or less.
-  const double smallest = 1e-3 * voxel_size * voxel_size * voxel_size;
+  const double voxel3 = voxel_size * voxel_size * voxel_size;
+  const double crack = 1e-3 * voxel3, speck = std::max(crack, min_part_voxels * voxel3);
   std::vector<int32_t> remap(mesh.positions.size(), -1);
   int32_t kept = 0;
   for (size_t v = 0; v < mesh.positions.size(); ++v)
-    if (volume[size_t(mesh.part[v])] > smallest) remap[v] = kept++;
+    if (volume[size_t(mesh.part[v])] > speck) remap[v] = kept++;
   if (size_t(kept) == mesh.positions.size()) return;
-  for (int p = 0; p < parts; ++p) counts.cracks_removed += volume[size_t(p)] <= smallest;
+  for (int p = 0; p < parts; ++p) {
+    counts.cracks_removed += volume[size_t(p)] <= crack;
+    counts.specks_removed += volume[size_t(p)] > crack && volume[size_t(p)] <= speck;
+  }
   auto compact = [&](auto& values) {
     for (size_t v = 0; v < remap.size(); ++v)
       if (remap[v] >= 0) values[size_t(remap[v])] = values[v];
@@ -433,7 +439,7 @@ void remove_internal_cracks(Mesh& mesh, double voxel_size, MeshCutCounts& counts
   size_t out = 0;
   for (const auto& t : mesh.triangles) {
     if (remap[t[0]] < 0) {
-      counts.cut_triangles -= 1;  // cracks are made of cut sheets only
+      ++counts.triangles_removed;
       continue;
     }
     mesh.triangles[out++] = {remap[t[0]], remap[t[1]], remap[t[2]]};
@@ -514,7 +520,7 @@ Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std
     c.surface_triangles += o.surface_triangles;
     c.cut_triangles += o.cut_triangles;
   }
-  remove_internal_cracks(mesh, grid.voxel_size, c);
+  remove_cracks_and_specks(mesh, grid.voxel_size, options.min_part_voxels, c);
   if (counts) *counts = c;
   return mesh;
 }

@@ -24,7 +24,8 @@
 // solid closes into a slit whose two sheets meet along its tip. Each edge of the result
 // is shared by exactly two triangles of opposite winding.
 // The vertex's bone is that of the nearest solid corner of its own group. A cut wholly
-// inside the solid closes into a crack enclosing no material; such parts are dropped.
+// inside the solid closes into a crack enclosing no material; such parts are dropped, and
+// so are specks smaller than min_part_voxels.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -45,6 +46,9 @@ struct MeshWithCutsOptions {
   // same fraction of every cut edge), in [0, 0.9). 0 makes the sheets coincide (still separate vertices); a small gap keeps
   // renderers and downstream tools from seeing coplanar faces.
   double cut_gap_voxels = 0.2;
+  // Parts enclosing less than this many voxels of volume are dropped as specks (floating
+  // crumbs of fusion noise the clean-up keeps); >= 0, 0 keeps every part with material.
+  double min_part_voxels = 8.0;
   // Smallest fraction of an edge between a crossing and a corner, in (0, 0.25): keeps
   // triangles from collapsing to zero area where the sdf puts a crossing on a voxel centre.
   double min_edge_fraction = 0.01;
@@ -53,9 +57,12 @@ struct MeshWithCutsOptions {
 };
 
 struct MeshCutCounts {
+  // Triangles made, before dropping cracks and specks:
   int64_t surface_triangles = 0;  // on the solid's real surface (a material against the exterior)
   int64_t cut_triangles = 0;      // on the sheets of cuts (two bones apart)
   int64_t cracks_removed = 0;     // parts that enclosed no material (internal cuts), dropped
+  int64_t specks_removed = 0;     // parts smaller than min_part_voxels, dropped
+  int64_t triangles_removed = 0;  // the triangles of both (not in the two counts above)
 };
 
 Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index,

@@ -2,6 +2,7 @@
 
 #include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
@@ -14,6 +15,7 @@ void register_builtin_stages(StageRegistry& registry) {
   register_cleanup_stages(registry);
   register_skeleton_stages(registry);
   register_distance_stages(registry);
+  register_mesh_stages(registry);
 }
 
 }  // namespace skelseg

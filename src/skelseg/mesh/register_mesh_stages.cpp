@@ -1,0 +1,102 @@
+#include "skelseg/mesh/register_mesh_stages.h"
+
+#include "skelseg/cleanup/register_cleanup_stages.h"
+#include <algorithm>
+
+#include "skelseg/core/byte_buffer.h"
+#include "skelseg/core/error.h"
+#include "skelseg/core/json_reader.h"
+#include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/mesh/check_mesh_edges.h"
+#include "skelseg/mesh/mesh_with_cuts.h"
+#include "skelseg/mesh/sample_fused_colors.h"
+#include "skelseg/mesh/vertex_normals.h"
+#include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/skeleton/register_skeleton_stages.h"
+
+namespace skelseg {
+
+std::string ArtifactTraits<Mesh>::serialize(const Mesh& m) {
+  ByteWriter w("SKMESH01");
+  w.json({{"vertices", m.positions.size()}, {"triangles", m.triangles.size()}});
+  w.array(m.positions);
+  w.array(m.normals);
+  w.array(m.colors);
+  w.array(m.bone);
+  w.array(m.solid_voxel);
+  w.array(m.part);
+  w.array(m.triangles);
+  return w.take();
+}
+
+Mesh ArtifactTraits<Mesh>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKMESH01", "cache");
+  nlohmann::json h = r.json();
+  const size_t n = h.at("vertices").get<size_t>(), t = h.at("triangles").get<size_t>();
+  Mesh m;
+  m.positions = r.array<Eigen::Vector3f>(n);
+  m.normals = r.array<Eigen::Vector3f>(n);
+  m.colors = r.array<std::array<uint8_t, 3>>(n);
+  m.bone = r.array<int32_t>(n);
+  m.solid_voxel = r.array<int32_t>(n);
+  m.part = r.array<int32_t>(n);
+  m.triangles = r.array<std::array<int32_t, 3>>(t);
+  r.finish();
+  return m;
+}
+
+void register_mesh_stages(StageRegistry& registry) {
+  registry.add_type<Mesh>();
+  Stage s;
+  s.name = "mesh_with_cuts";
+  s.version = 1;
+  s.options_section = "mesh";
+  s.default_options = {{"cut_gap_voxels", MeshWithCutsOptions{}.cut_gap_voxels},
+                       {"min_part_voxels", MeshWithCutsOptions{}.min_part_voxels}};
+  s.inputs = {{"clean", artifact_type<CleanVolume>()},       {"fuse", artifact_type<TsdfVolume>()},
+              {"index", artifact_type<SolidIndex>()},        {"segment", artifact_type<Segmentation>()},
+              {"skeleton", artifact_type<Skeleton3d>()},     {"frame", artifact_type<ModelFrame>()}};
+  s.output_type = artifact_type<Mesh>();
+  s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+    MeshWithCutsOptions options;
+    JsonRef j(o, "config", "/mesh");
+    options.cut_gap_voxels = j["cut_gap_voxels"].number();
+    options.min_part_voxels = j["min_part_voxels"].number();
+    const CleanVolume& clean = in.value<CleanVolume>("clean");
+    const Segmentation& segmentation = in.value<Segmentation>("segment");
+    options.cut_threshold = segmentation.cut_threshold;
+    const ModelFrame& frame = in.value<ModelFrame>("frame");
+    try {
+      options.check();
+    } catch (const InputError& e) {
+      throw InputError("config", "/mesh/" + e.field(), e.message());
+    }
+    MeshCutCounts cut_counts;
+    Mesh mesh = mesh_with_cuts(clean, in.value<SolidIndex>("index"), segmentation.bone,
+                               bone_graph_distances(in.value<Skeleton3d>("skeleton").tree), frame.world_to_model,
+                               options, &cut_counts);
+    if (mesh.triangles.empty()) throw InputError("annotations", "", "the cleaned solid is empty: there is no surface to mesh");
+    vertex_normals(mesh);
+    const size_t uncoloured = sample_fused_colors(in.value<TsdfVolume>("fuse"), frame.world_to_model, mesh);
+    const MeshEdgeCheck edges = check_mesh_edges(mesh);
+    if (!edges.watertight())
+      throw InternalError("mesh_with_cuts produced a mesh that is not closed (" + std::to_string(edges.open_edges) +
+                          " open, " + std::to_string(edges.overshared_edges) + " overshared, " +
+                          std::to_string(edges.misoriented_edges) + " misoriented edges)");
+    int parts = 0;
+    for (int32_t p : mesh.part) parts = std::max(parts, p + 1);
+    nlohmann::json counts = {{"vertices", mesh.positions.size()},
+                             {"triangles", mesh.triangles.size()},
+                             {"parts", parts},
+                             {"surface_triangles", cut_counts.surface_triangles},
+                             {"cut_triangles", cut_counts.cut_triangles},
+                             {"cracks_removed", cut_counts.cracks_removed},
+                             {"specks_removed", cut_counts.specks_removed},
+                             {"uncoloured_vertices", uncoloured}};
+    return StageResult{make_artifact(std::move(mesh)), counts};
+  };
+  registry.add(std::move(s));
+}
+
+}  // namespace skelseg
