@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
 # run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
-# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance]
+# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh]
 # Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance)
+[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
@@ -57,6 +57,21 @@ print(f"fast marching {m['resolution']}^3, {m['solid_voxels']} solid voxels: ske
       f"{m['voxels_per_s_1thread'] / p['voxels_per_s']:.1f}x; all {m['bones']} fields {m['all_fields_ms']:.0f} ms "
       f"({m['threads']} threads), assignment {m['assign_ms']:.1f} ms, cuts {m['cut_ms']:.1f} ms, "
       f"fields {m['fields_mb']:.1f} MB")
+PY
+      done
+      ;;
+    mesh)
+      # Peer: OpenVDB's volumeToMesh (marching cubes, no cuts) on the same field, same run.
+      for res in 128 256; do
+        mine=$("$build/bench_mesh_with_cuts" $res 2 5)
+        echo "$mine"
+        /usr/bin/python3 - "$mine" <<'PY'
+import json, sys
+m = json.loads(sys.argv[1])
+print(f"mesh with cuts {m['resolution']}^3, {m['solid_voxels']} solid voxels, {m['cut_pairs']} cut pairs: "
+      f"{m['mesh_s'] * 1000:.0f} ms ({m['threads']} threads), {m['mesh_1thread_s'] * 1000:.0f} ms (1 thread), "
+      f"{m['triangles']} triangles; OpenVDB volumeToMesh {m['openvdb_volume_to_mesh_s'] * 1000:.0f} ms "
+      f"({m['openvdb_quads']} quads): ours / OpenVDB = {m['ours_over_openvdb']:.1f}")
 PY
       done
       ;;

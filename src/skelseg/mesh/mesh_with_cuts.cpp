@@ -49,20 +49,56 @@ struct VertexRecord {
   uint64_t key;
   Eigen::Vector3d voxel_position;  // continuous voxel coordinates (centres at integers)
   int32_t bone;
-  int64_t dense_voxel;  // the solid voxel the bone comes from
+  int32_t solid_voxel;  // the solid id of the voxel the bone comes from
 };
 
 struct SlabOutput {
-  std::vector<VertexRecord> vertices;  // unique keys within the slab
-  std::vector<std::array<uint64_t, 3>> triangles;
+  std::vector<VertexRecord> vertices;              // unique keys within the slab
+  std::vector<std::array<int32_t, 3>> triangles;  // indices into vertices
   int64_t surface_triangles = 0, cut_triangles = 0;
+};
+
+// Key -> slab vertex index: open addressing with linear probing (keys are never 0: the
+// type bits are 1..3), several times faster than std::unordered_map here.
+class VertexTable {
+ public:
+  // Returns the index stored for key, or stores `next` and returns -1.
+  int32_t find_or_add(uint64_t key, int32_t next) {
+    if (2 * (size_ + 1) > keys_.size()) grow();
+    size_t h = slot(key);
+    while (keys_[h] != 0) {
+      if (keys_[h] == key) return values_[h];
+      h = (h + 1) & (keys_.size() - 1);
+    }
+    keys_[h] = key;
+    values_[h] = next;
+    ++size_;
+    return -1;
+  }
+
+ private:
+  size_t slot(uint64_t key) const {
+    return size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & (keys_.size() - 1);
+  }
+  void grow() {
+    std::vector<uint64_t> keys = std::move(keys_);
+    std::vector<int32_t> values = std::move(values_);
+    keys_.assign(std::max<size_t>(1024, 2 * keys.size()), 0);
+    values_.assign(keys_.size(), -1);
+    size_ = 0;
+    for (size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] != 0) find_or_add(keys[i], values[i]);
+  }
+  std::vector<uint64_t> keys_;
+  std::vector<int32_t> values_;
+  size_t size_ = 0;
 };
 
 class Mesher {
  public:
-  Mesher(const CleanVolume& clean, const std::vector<int16_t>& material,
+  Mesher(const CleanVolume& clean, const SolidIndex& index, const std::vector<int16_t>& material,
          const std::vector<std::vector<int>>& graph, const MeshWithCutsOptions& options)
-      : clean_(clean), material_(material), graph_(graph), options_(options), dims_(clean.grid.dims) {}
+      : clean_(clean), index_(index), material_(material), graph_(graph), options_(options), dims_(clean.grid.dims) {}
 
   void run_slab(int k0, int k1, SlabOutput& out) const {
     Slab slab{out, {}};
@@ -74,7 +110,7 @@ class Mesher {
  private:
   struct Slab {
     SlabOutput& out;
-    std::unordered_map<uint64_t, int> seen;  // key -> index in out.vertices
+    VertexTable seen;  // key -> index in out.vertices
   };
 
   int16_t material(int i, int j, int k) const {
@@ -178,7 +214,7 @@ class Mesher {
   }
 
   // The vertex of point p (E, F or T) for the side of material f; added once per slab.
-  uint64_t vertex(Slab& slab, const TetCorners& t, uint64_t cube_key, int tet, int p, int16_t f) const {
+  int32_t vertex(Slab& slab, const TetCorners& t, uint64_t cube_key, int tet, int p, int16_t f) const {
     int corners[4];
     int n;
     uint64_t element;
@@ -207,8 +243,9 @@ class Mesher {
     for (int x = 0; x < n; ++x) mats[x] = t.mat[corners[x]];
     const int16_t rep = (p < kPointF) ? f : side_of(f, mats, n);
     const uint64_t key = (type << 62) | (element << 16) | uint64_t(uint16_t(rep + 2));
-    auto [it, inserted] = slab.seen.emplace(key, int(slab.out.vertices.size()));
-    if (!inserted) return key;
+    const int32_t next = int32_t(slab.out.vertices.size());
+    const int32_t known = slab.seen.find_or_add(key, next);
+    if (known >= 0) return known;
     VertexRecord r;
     r.key = key;
     int source;
@@ -245,9 +282,9 @@ class Mesher {
       }
     }
     r.bone = t.mat[source];
-    r.dense_voxel = int64_t(clean_.grid.index(t.voxel[source].x(), t.voxel[source].y(), t.voxel[source].z()));
+    r.solid_voxel = index_.find(t.voxel[source].x(), t.voxel[source].y(), t.voxel[source].z());
     slab.out.vertices.push_back(r);
-    return key;
+    return next;
   }
 
   // Reference position of a point in the barycentric subdivision (unit-cube corners), for
@@ -267,9 +304,20 @@ class Mesher {
   void cube(Slab& slab, int i, int j, int k) const {
     int16_t m[8];
     bool uniform = true;
-    for (int c = 0; c < 8; ++c) {
-      m[c] = material(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
-      uniform &= m[c] == m[0];
+    if (i >= 0 && j >= 0 && k >= 0 && i + 1 < dims_.x() && j + 1 < dims_.y() && k + 1 < dims_.z()) {
+      // Inside the grid (nearly every cube): direct reads, most cubes are all one material.
+      const size_t sx = 1, sy = size_t(dims_.x()), sz = sy * size_t(dims_.y());
+      const int16_t* p = material_.data() + clean_.grid.index(i, j, k);
+      const size_t offset[8] = {0, sx, sy, sx + sy, sz, sz + sx, sz + sy, sz + sy + sx};
+      for (int c = 0; c < 8; ++c) {
+        m[c] = p[offset[c]];
+        uniform &= m[c] == m[0];
+      }
+    } else {
+      for (int c = 0; c < 8; ++c) {
+        m[c] = material(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        uniform &= m[c] == m[0];
+      }
     }
     if (uniform) return;
     const uint64_t cube_key = padded(Eigen::Vector3i(i, j, k));
@@ -307,68 +355,88 @@ class Mesher {
   // (three or four materials: closed through the centre T).
   void interface(Slab& slab, const TetCorners& t, uint64_t cube_key, int tet, int nd, int16_t mx,
                  int16_t my) const {
-    int neighbours[kPoints][2];
-    int degree[kPoints] = {0};
-    auto link = [&](int p, int q) {
-      if (degree[p] >= 2 || degree[q] >= 2) throw InternalError("mesh_with_cuts: interface is not a path");
-      neighbours[p][degree[p]++] = q;
-      neighbours[q][degree[q]++] = p;
-    };
-    auto pair_edge = [&](int a, int b) {
-      return (t.mat[a] == mx && t.mat[b] == my) || (t.mat[a] == my && t.mat[b] == mx);
-    };
-    for (int q = 0; q < 4; ++q) {
-      const int* fc = kFaceCorners[q];
-      const int16_t a = t.mat[fc[0]], b = t.mat[fc[1]], c = t.mat[fc[2]];
-      const int nf = 1 + (b != a) + (c != a && c != b);
-      if (nf == 2) {
-        int crossing[2], count = 0;
-        for (int x = 0; x < 3; ++x)
-          for (int y = x + 1; y < 3; ++y)
-            if (pair_edge(fc[x], fc[y])) crossing[count++] = edge_of(fc[x], fc[y]);
-        if (count == 2) link(crossing[0], crossing[1]);
-      } else if (nf == 3) {
-        for (int x = 0; x < 3; ++x)
-          for (int y = x + 1; y < 3; ++y)
-            if (pair_edge(fc[x], fc[y])) link(edge_of(fc[x], fc[y]), kPointF + q);
+    std::array<int, 3> tris[kPoints];
+    int count = 0;
+    if (nd == 2) {
+      // Two materials (nearly every tetrahedron): the plain marching-tetrahedra cases, a
+      // triangle around a lone corner or a quad between two pairs.
+      int side_x[4], side_y[4], nx = 0, ny = 0;
+      for (int c = 0; c < 4; ++c) {
+        if (t.mat[c] == mx) side_x[nx++] = c;
+        else side_y[ny++] = c;
       }
-    }
-    // Walk the path (or cycle).
-    int start = -1;
-    for (int p = 0; p < kPoints; ++p)
-      if (degree[p] == 1) {
-        start = p;
-        break;
+      if (nx == 1 || ny == 1) {
+        const int lone = nx == 1 ? side_x[0] : side_y[0];
+        const int* others = nx == 1 ? side_y : side_x;
+        tris[count++] = {edge_of(lone, others[0]), edge_of(lone, others[1]), edge_of(lone, others[2])};
+      } else {
+        const int e0 = edge_of(side_x[0], side_y[0]), e1 = edge_of(side_x[0], side_y[1]),
+                  e2 = edge_of(side_x[1], side_y[1]), e3 = edge_of(side_x[1], side_y[0]);
+        tris[count++] = {e0, e1, e2};
+        tris[count++] = {e0, e2, e3};
       }
-    const bool closed = start < 0;
-    if (closed)
-      for (int p = 0; p < kPointF; ++p)
-        if (degree[p] == 2) {
+    } else {
+      int neighbours[kPoints][2];
+      int degree[kPoints] = {0};
+      auto link = [&](int p, int q) {
+        if (degree[p] >= 2 || degree[q] >= 2) throw InternalError("mesh_with_cuts: interface is not a path");
+        neighbours[p][degree[p]++] = q;
+        neighbours[q][degree[q]++] = p;
+      };
+      auto pair_edge = [&](int a, int b) {
+        return (t.mat[a] == mx && t.mat[b] == my) || (t.mat[a] == my && t.mat[b] == mx);
+      };
+      for (int q = 0; q < 4; ++q) {
+        const int* fc = kFaceCorners[q];
+        const int16_t a = t.mat[fc[0]], b = t.mat[fc[1]], c = t.mat[fc[2]];
+        const int nf = 1 + (b != a) + (c != a && c != b);
+        if (nf == 2) {
+          int crossing[2], count = 0;
+          for (int x = 0; x < 3; ++x)
+            for (int y = x + 1; y < 3; ++y)
+              if (pair_edge(fc[x], fc[y])) crossing[count++] = edge_of(fc[x], fc[y]);
+          if (count == 2) link(crossing[0], crossing[1]);
+        } else if (nf == 3) {
+          for (int x = 0; x < 3; ++x)
+            for (int y = x + 1; y < 3; ++y)
+              if (pair_edge(fc[x], fc[y])) link(edge_of(fc[x], fc[y]), kPointF + q);
+        }
+      }
+      // Walk the path (or cycle).
+      int start = -1;
+      for (int p = 0; p < kPoints; ++p)
+        if (degree[p] == 1) {
           start = p;
           break;
         }
-    if (start < 0) throw InternalError("mesh_with_cuts: empty interface");
-    int path[kPoints];
-    int length = 0;
-    for (int prev = -1, p = start;;) {
-      path[length++] = p;
-      int next = -1;
-      for (int d = 0; d < degree[p]; ++d)
-        if (neighbours[p][d] != prev) next = neighbours[p][d];
-      if (next < 0 || next == start || length >= kPoints) break;
-      prev = p;
-      p = next;
-    }
-    int links = 0;
-    for (int p = 0; p < kPoints; ++p) links += degree[p];
-    if (links / 2 != (closed ? length : length - 1) || closed != (nd == 2)) throw InternalError("mesh_with_cuts: interface of unexpected shape");
+      const bool closed = start < 0;
+      if (closed)
+        for (int p = 0; p < kPointF; ++p)
+          if (degree[p] == 2) {
+            start = p;
+            break;
+          }
+      if (start < 0) throw InternalError("mesh_with_cuts: empty interface");
+      int path[kPoints];
+      int length = 0;
+      for (int prev = -1, p = start;;) {
+        path[length++] = p;
+        int next = -1;
+        for (int d = 0; d < degree[p]; ++d)
+          if (neighbours[p][d] != prev) next = neighbours[p][d];
+        if (next < 0 || next == start || length >= kPoints) break;
+        prev = p;
+        p = next;
+      }
+      int links = 0;
+      for (int p = 0; p < kPoints; ++p) links += degree[p];
+      if (links / 2 != (closed ? length : length - 1) || closed != (nd == 2)) throw InternalError("mesh_with_cuts: interface of unexpected shape");
 
-    std::array<int, 3> tris[kPoints];
-    int count = 0;
-    if (closed) {
-      for (int x = 1; x + 1 < length; ++x) tris[count++] = {path[0], path[x], path[x + 1]};
-    } else {
-      for (int x = 0; x + 1 < length; ++x) tris[count++] = {kPointT, path[x], path[x + 1]};
+      if (closed) {
+        for (int x = 1; x + 1 < length; ++x) tris[count++] = {path[0], path[x], path[x + 1]};
+      } else {
+        for (int x = 0; x + 1 < length; ++x) tris[count++] = {kPointT, path[x], path[x + 1]};
+      }
     }
     const bool surface = mx == kExterior || my == kExterior;
     for (int side = 0; side < 2; ++side) {
@@ -387,7 +455,7 @@ class Mesher {
         const Eigen::Vector3d r0 = reference(t, tris[x][0]), r1 = reference(t, tris[x][1]),
                               r2 = reference(t, tris[x][2]);
         const bool flip = (r1 - r0).cross(r2 - r0).dot(dir) < 0;
-        std::array<uint64_t, 3> tri;
+        std::array<int32_t, 3> tri;
         for (int c = 0; c < 3; ++c) tri[c] = vertex(slab, t, cube_key, tet, tris[x][c], f);
         if (flip) std::swap(tri[1], tri[2]);
         slab.out.triangles.push_back(tri);
@@ -397,6 +465,7 @@ class Mesher {
   }
 
   const CleanVolume& clean_;
+  const SolidIndex& index_;
   const std::vector<int16_t>& material_;
   const std::vector<std::vector<int>>& graph_;
   const MeshWithCutsOptions& options_;
@@ -475,23 +544,31 @@ Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std
   const int slab_layers = 8;
   const int slabs = (layers + slab_layers - 1) / slab_layers;
   std::vector<SlabOutput> outputs(static_cast<size_t>(slabs));
-  Mesher mesher(clean, material, bone_graph_distance, options);
+  Mesher mesher(clean, index, material, bone_graph_distance, options);
   tbb::parallel_for(0, slabs, [&](int s) {
     const int k0 = -1 + s * slab_layers;
     mesher.run_slab(k0, std::min(k0 + slab_layers, grid.dims.z()), outputs[size_t(s)]);
   });
 
-  std::vector<VertexRecord> records;
+  // Merge: every distinct key once, in key order (independent of the slabs' order and
+  // the thread count); each slab's local indices mapped through it.
+  std::vector<std::pair<uint64_t, int64_t>> keyed;  // key, slab << 32 | local index
   size_t triangle_count = 0;
-  for (const SlabOutput& o : outputs) {
-    records.insert(records.end(), o.vertices.begin(), o.vertices.end());
-    triangle_count += o.triangles.size();
+  for (size_t o = 0; o < outputs.size(); ++o) {
+    for (size_t v = 0; v < outputs[o].vertices.size(); ++v)
+      keyed.push_back({outputs[o].vertices[v].key, int64_t(o) << 32 | int64_t(v)});
+    triangle_count += outputs[o].triangles.size();
   }
-  tbb::parallel_sort(records.begin(), records.end(),
-                     [](const VertexRecord& a, const VertexRecord& b) { return a.key < b.key; });
-  records.erase(std::unique(records.begin(), records.end(),
-                            [](const VertexRecord& a, const VertexRecord& b) { return a.key == b.key; }),
-                records.end());
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  std::vector<std::vector<int32_t>> global(outputs.size());
+  for (size_t o = 0; o < outputs.size(); ++o) global[o].resize(outputs[o].vertices.size());
+  std::vector<const VertexRecord*> records;
+  records.reserve(keyed.size());
+  for (size_t i = 0; i < keyed.size(); ++i) {
+    if (i == 0 || keyed[i].first != keyed[i - 1].first)
+      records.push_back(&outputs[size_t(keyed[i].second >> 32)].vertices[size_t(keyed[i].second & 0xffffffff)]);
+    global[size_t(keyed[i].second >> 32)][size_t(keyed[i].second & 0xffffffff)] = int32_t(records.size() - 1);
+  }
 
   Mesh mesh;
   const size_t n = records.size();
@@ -501,24 +578,18 @@ Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std
   const Eigen::Affine3d voxel_to_model =
       world_to_model * grid.grid_to_world * Eigen::Scaling(grid.voxel_size) * Eigen::Translation3d(0.5, 0.5, 0.5);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
-    const VertexRecord& r = records[v];
+    const VertexRecord& r = *records[v];
     mesh.positions[v] = (voxel_to_model * r.voxel_position).cast<float>();
     mesh.bone[v] = r.bone;
-    const Eigen::Vector3i c(int(r.dense_voxel % grid.dims.x()), int((r.dense_voxel / grid.dims.x()) % grid.dims.y()),
-                            int(r.dense_voxel / (int64_t(grid.dims.x()) * grid.dims.y())));
-    mesh.solid_voxel[v] = index.find(c.x(), c.y(), c.z());
+    mesh.solid_voxel[v] = r.solid_voxel;
   });
   mesh.triangles.reserve(triangle_count);
-  auto find = [&](uint64_t key) {
-    auto it = std::lower_bound(records.begin(), records.end(), key,
-                               [](const VertexRecord& r, uint64_t k) { return r.key < k; });
-    return int32_t(it - records.begin());
-  };
   MeshCutCounts c;
-  for (const SlabOutput& o : outputs) {
-    for (const auto& tri : o.triangles) mesh.triangles.push_back({find(tri[0]), find(tri[1]), find(tri[2])});
-    c.surface_triangles += o.surface_triangles;
-    c.cut_triangles += o.cut_triangles;
+  for (size_t o = 0; o < outputs.size(); ++o) {
+    for (const auto& tri : outputs[o].triangles)
+      mesh.triangles.push_back({global[o][size_t(tri[0])], global[o][size_t(tri[1])], global[o][size_t(tri[2])]});
+    c.surface_triangles += outputs[o].surface_triangles;
+    c.cut_triangles += outputs[o].cut_triangles;
   }
   remove_cracks_and_specks(mesh, grid.voxel_size, options.min_part_voxels, c);
   if (counts) *counts = c;
