@@ -11,8 +11,11 @@ build_packages=(
   libtinygltf-dev libboost-iostreams-dev
 )
 # Tools the tests and benchmarks use as judges or peers.
+# blender imports the .fbx/.glb (scripts/blender_check_rig.py), chromium opens report.html,
+# nodejs runs the pinned Khronos glTF validator (tools/gltf_validator).
 tool_packages=(
   libopenvdb-tools python3-open3d python3-scikit-fmm python3-numpy
+  blender chromium nodejs
 )
 
 want=("${build_packages[@]}")
@@ -22,13 +25,26 @@ missing=()
 for p in "${want[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install_deps: all ${#want[@]} packages present"
-  exit 0
-fi
-
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "install_deps: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# npm is its own Debian package, but a nodejs from elsewhere may bring its own npm.
+if [ "${SKELSEG_NO_TOOLS:-0}" != "1" ] && ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#want[@]} packages present"
+else
+  echo "install_deps: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The glTF validator, pinned by tools/gltf_validator/package-lock.json.
+if [ "${SKELSEG_NO_TOOLS:-0}" != "1" ]; then
+  validator_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/gltf_validator"
+  want_version="$(node -p "require('$validator_dir/package-lock.json').packages['node_modules/gltf-validator'].version")"
+  have_version="$(node -p "try { require('$validator_dir/node_modules/gltf-validator/package.json').version } catch (e) { '' }")"
+  if [ "$have_version" = "$want_version" ]; then
+    echo "install_deps: gltf-validator $have_version present"
+  else
+    "$validator_dir/install.sh"
+  fi
+fi
