@@ -22,6 +22,7 @@ find_package(OpenVDB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(TinyGLTF REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
@@ -45,7 +46,7 @@ target_compile_definitions(libskelseg PUBLIC SKELSEG_VERSION="${PROJECT_VERSION}
   SKELSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(libskelseg PUBLIC
   Eigen3::Eigen ${OpenCV_LIBS} TBB::tbb OpenVDB::openvdb nlohmann_json::nlohmann_json
-  spdlog::spdlog PkgConfig::XXHASH)
+  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF)
 target_include_directories(libskelseg SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(skelseg src/apps/skelseg.cpp)

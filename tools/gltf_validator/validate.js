@@ -2,7 +2,7 @@
 // Validates one .glb with the Khronos glTF validator (pinned in package.json).
 // Usage: node validate.js FILE.glb
 // Prints one JSON line: {"file", "errors", "warnings", "infos", "hints", "messages": [...]}
-// with every error and warning message. Exit 0 only when there are no errors and no
+// with the first ten error and warning messages. Exit 0 only when there are no errors and no
 // warnings; 1 when there are; 2 when the file cannot be read or validated.
 'use strict';
 const fs = require('fs');
@@ -28,8 +28,10 @@ validator.validateBytes(bytes, {
 }).then((report) => {
   const issues = report.issues;
   // Severity: 0 error, 1 warning, 2 info, 3 hint.
+  // The first ten errors and warnings say enough; the counts cover all of them.
   const messages = issues.messages
     .filter((m) => m.severity <= 1)
+    .slice(0, 10)
     .map((m) => `${m.severity === 0 ? 'error' : 'warning'} ${m.code} ${m.pointer || ''}: ${m.message}`);
   console.log(JSON.stringify({
     file,

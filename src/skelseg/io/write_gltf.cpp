@@ -1,0 +1,255 @@
+#include "skelseg/io/write_gltf.h"
+
+#include <tiny_gltf.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "skelseg/core/error.h"
+#include "skelseg/io/check_rig_for_export.h"
+#include "skelseg/io/write_file_atomically.h"
+
+namespace skelseg {
+namespace {
+
+// Appends raw arrays to one buffer, each in its own 4-byte-aligned buffer view. The
+// buffer is reserved up front: the pointers add_view hands out must stay valid while
+// later views are added.
+class BufferBuilder {
+ public:
+  BufferBuilder(tinygltf::Model& model, size_t capacity) : model_(model) {
+    model_.buffers.emplace_back();
+    model_.buffers[0].data.reserve(capacity);
+  }
+  // Reserves `bytes` in a new view and returns (view index, where to write).
+  std::pair<int, unsigned char*> add_view(size_t bytes, int target) {
+    std::vector<unsigned char>& data = model_.buffers[0].data;
+    const size_t offset = (data.size() + 3) & ~size_t(3);
+    const size_t end = offset + ((bytes + 3) & ~size_t(3));
+    if (end > data.capacity()) throw InternalError("glTF buffer larger than reserved");
+    data.resize(end, 0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = offset;
+    view.byteLength = bytes;
+    view.target = target;
+    model_.bufferViews.push_back(view);
+    return {static_cast<int>(model_.bufferViews.size() - 1), data.data() + offset};
+  }
+  int add_accessor(int view, int component_type, int type, size_t count, bool normalized = false) {
+    tinygltf::Accessor accessor;
+    accessor.bufferView = view;
+    accessor.byteOffset = 0;
+    accessor.componentType = component_type;
+    accessor.type = type;
+    accessor.count = count;
+    accessor.normalized = normalized;
+    model_.accessors.push_back(accessor);
+    return static_cast<int>(model_.accessors.size() - 1);
+  }
+
+ private:
+  tinygltf::Model& model_;
+};
+
+// glTF vertex colours are linear; the fused colours are sRGB-encoded bytes.
+std::array<float, 256> srgb_to_linear_table() {
+  std::array<float, 256> table{};
+  for (int i = 0; i < 256; ++i) {
+    const double c = i / 255.0;
+    table[i] = static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+  }
+  return table;
+}
+
+template <class T>
+void put(unsigned char*& out, T value) {
+  std::memcpy(out, &value, sizeof value);
+  out += sizeof value;
+}
+
+}  // namespace
+
+std::string glb_bytes(const Rig& rig, const std::string& source) {
+  check_rig_for_export(rig, source);
+  const Mesh& mesh = rig.mesh;
+  const size_t n = mesh.vertex_count();
+  const size_t joints = rig.joints.size();
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = std::string("skelseg ") + SKELSEG_VERSION;
+  // Positions, normals, colours, joints (at most 8 bytes), weights, indices (at most 4
+  // bytes each), matrices; each view padded by at most 3 bytes.
+  BufferBuilder buffer(model, n * (12 + 12 + 12 + 8 + 16) + mesh.triangles.size() * 12 +
+                                  joints * 64 + 7 * 3);
+
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+
+  {  // POSITION, with the min/max glTF requires (taken from the float values written).
+    auto [view, out] = buffer.add_view(n * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+    Eigen::Vector3f hi = -lo;
+    for (const Eigen::Vector3f& p : mesh.positions) {
+      for (int a = 0; a < 3; ++a) put(out, p[a]);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    int accessor = buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    model.accessors[accessor].minValues = {lo.x(), lo.y(), lo.z()};
+    model.accessors[accessor].maxValues = {hi.x(), hi.y(), hi.z()};
+    primitive.attributes["POSITION"] = accessor;
+  }
+  {  // NORMAL: unit in float32, as the validator checks.
+    auto [view, out] = buffer.add_view(n * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+    for (const Eigen::Vector3f& normal : mesh.normals) {
+      const Eigen::Vector3f u = normal.normalized();
+      for (int a = 0; a < 3; ++a) put(out, u[a]);
+    }
+    primitive.attributes["NORMAL"] =
+        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+  }
+  {  // COLOR_0, linear.
+    static const std::array<float, 256> linear = srgb_to_linear_table();
+    auto [view, out] = buffer.add_view(n * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+    for (const auto& rgb : mesh.colors) {
+      for (int a = 0; a < 3; ++a) put(out, linear[rgb[a]]);
+    }
+    primitive.attributes["COLOR_0"] =
+        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+  }
+  {  // JOINTS_0 and WEIGHTS_0. Weights are renormalised in float32 (the validator sums
+     // them there); a slot whose weight is 0 names joint 0, as the validator wants.
+    const bool bytes = joints < 256;
+    auto [joint_view, joint_out] =
+        buffer.add_view(n * 4 * (bytes ? 1 : 2), TINYGLTF_TARGET_ARRAY_BUFFER);
+    auto [weight_view, weight_out] = buffer.add_view(n * 16, TINYGLTF_TARGET_ARRAY_BUFFER);
+    for (size_t v = 0; v < n; ++v) {
+      const auto& w = rig.skin.weights[v];
+      const float sum = (w[0] + w[1]) + (w[2] + w[3]);
+      std::array<float, 4> u{};
+      for (int k = 0; k < 4; ++k) u[k] = w[k] / sum;
+      // Float rounding may leave the sum an ulp or two off 1: fold the rest into the
+      // largest slot, which absorbs it without changing the others.
+      int largest = 0;
+      for (int k = 1; k < 4; ++k) largest = u[k] > u[largest] ? k : largest;
+      float others = 0;
+      for (int k = 0; k < 4; ++k) others += k == largest ? 0.f : u[k];
+      u[largest] = 1.f - others;
+      for (int k = 0; k < 4; ++k) {
+        const uint16_t joint = u[k] > 0 ? rig.skin.joints[v][k] : 0;
+        if (bytes) {
+          put(joint_out, static_cast<uint8_t>(joint));
+        } else {
+          put(joint_out, joint);
+        }
+        put(weight_out, u[k] > 0 ? u[k] : 0.f);
+      }
+    }
+    primitive.attributes["JOINTS_0"] =
+        buffer.add_accessor(joint_view,
+                            bytes ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE
+                                  : TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                            TINYGLTF_TYPE_VEC4, n);
+    primitive.attributes["WEIGHTS_0"] =
+        buffer.add_accessor(weight_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n);
+  }
+  {  // Indices.
+    const bool shorts = n <= 65536;
+    const size_t count = mesh.triangles.size() * 3;
+    auto [view, out] =
+        buffer.add_view(count * (shorts ? 2 : 4), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    for (const auto& triangle : mesh.triangles) {
+      for (int32_t v : triangle) {
+        if (shorts) {
+          put(out, static_cast<uint16_t>(v));
+        } else {
+          put(out, static_cast<uint32_t>(v));
+        }
+      }
+    }
+    primitive.indices = buffer.add_accessor(
+        view, shorts ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+        TINYGLTF_TYPE_SCALAR, count);
+  }
+
+  tinygltf::Material material;
+  material.name = "scan";
+  material.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+  // The default glTF material is fully metallic; a plush toy is not.
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 1.0;
+  model.materials.push_back(material);
+  primitive.material = 0;
+
+  tinygltf::Mesh gltf_mesh;
+  gltf_mesh.name = rig.name;
+  gltf_mesh.primitives.push_back(primitive);
+  model.meshes.push_back(gltf_mesh);
+
+  // Nodes: the mesh node first, then one per joint (node 1 + j).
+  tinygltf::Node mesh_node;
+  mesh_node.name = rig.name.empty() ? "mesh" : rig.name;
+  mesh_node.mesh = 0;
+  mesh_node.skin = 0;
+  model.nodes.push_back(mesh_node);
+  int root = -1;
+  for (size_t j = 0; j < joints; ++j) {
+    const RigJoint& joint = rig.joints[j];
+    tinygltf::Node node;
+    node.name = joint.name;
+    const Eigen::Vector3d local =
+        joint.parent < 0 ? joint.position : joint.position - rig.joints[joint.parent].position;
+    // Written as float32 values, so a reader's float sum along the chain stays close to
+    // the inverse bind matrices below.
+    node.translation = {static_cast<float>(local.x()), static_cast<float>(local.y()),
+                        static_cast<float>(local.z())};
+    model.nodes.push_back(node);
+    if (joint.parent < 0) {
+      root = static_cast<int>(j);
+    } else {
+      model.nodes[1 + joint.parent].children.push_back(static_cast<int>(1 + j));
+    }
+  }
+
+  tinygltf::Skin skin;
+  skin.name = "skeleton";
+  skin.skeleton = 1 + root;
+  {
+    auto [view, out] = buffer.add_view(joints * 64, 0);
+    for (size_t j = 0; j < joints; ++j) {
+      skin.joints.push_back(static_cast<int>(1 + j));
+      const Eigen::Vector3d& p = rig.joints[j].position;
+      // Column-major translation(-p).
+      const float matrix[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, static_cast<float>(-p.x()),
+                                static_cast<float>(-p.y()), static_cast<float>(-p.z()), 1};
+      for (float m : matrix) put(out, m);
+    }
+    skin.inverseBindMatrices =
+        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, joints);
+  }
+  model.skins.push_back(skin);
+
+  tinygltf::Scene scene;
+  scene.name = rig.name;
+  scene.nodes = {0, 1 + root};
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+
+  std::ostringstream stream;
+  tinygltf::TinyGLTF gltf;
+  if (!gltf.WriteGltfSceneToStream(&model, stream, false, true)) {
+    throw InternalError("cannot encode " + source + " as glTF");
+  }
+  return stream.str();
+}
+
+void write_gltf(const Rig& rig, const std::string& path) {
+  write_file_atomically(path, glb_bytes(rig, path));
+}
+
+}  // namespace skelseg

@@ -1,0 +1,30 @@
+// The rig as glTF 2.0 binary (.glb), written with tinygltf.
+//
+// In: a Rig (model frame: +Y up, metres; rest pose = the scanned pose) that passes
+// check_rig_for_export. Out: one .glb holding
+//   - one mesh, one primitive (TRIANGLES): POSITION (FLOAT VEC3, with min/max), NORMAL
+//     (FLOAT VEC3, renormalised in float), COLOR_0 (FLOAT VEC3, the 0-255 sRGB colours
+//     converted to linear as glTF requires), JOINTS_0 (UNSIGNED_BYTE VEC4 for < 256
+//     joints, else UNSIGNED_SHORT), WEIGHTS_0 (FLOAT VEC4, renormalised in float32 so
+//     each sums to 1 there; zero-weight slots name joint 0), indices (UNSIGNED_SHORT
+//     below 65536 vertices, else UNSIGNED_INT); a matte material (metallic 0, rough 1);
+//   - node 0: the mesh node, named after the rig, at the scene root, untransformed;
+//   - nodes 1..J: one per Rig::joints entry, same name, parented as the skeleton,
+//     translation relative to the parent (rest rotations are identity);
+//   - one skin: joints in Rig::joints order (so skin joint j = Rig joint j), skeleton =
+//     the root joint, inverseBindMatrices = translation(-joint position).
+// glb_bytes returns the file's bytes; write_gltf writes them atomically (temp + rename).
+// Errors: InputError(path, field, ...) for a bad rig (check_rig_for_export);
+// InternalError "cannot write PATH: ..." when the file cannot be written.
+#pragma once
+
+#include <string>
+
+#include "skelseg/core/rig.h"
+
+namespace skelseg {
+
+std::string glb_bytes(const Rig& rig, const std::string& source = "rig.glb");
+void write_gltf(const Rig& rig, const std::string& path);
+
+}  // namespace skelseg

@@ -1,0 +1,148 @@
+// A small hand-made rig for the export tests, and the real readers that judge the files:
+// the Khronos glTF validator (tools/gltf_validator) and Blender
+// (scripts/blender_check_rig.py).
+//
+// cylinder_rig(): a closed cylinder along +Y (radius 0.05 m, height 0.4 m, base on the
+// ground, `segments` around x `rings` along Y, plus the two cap centres), coloured by
+// height, with a chain of joints pelvis -> spine -> neck -> head at y = 0, 0.1, 0.2,
+// 0.3. Weights by height: a vertex below y = 0.1 belongs to pelvis, between 0.1 and 0.2
+// to spine, above 0.2 to neck (head moves nothing), blended linearly within 0.03 m of
+// the two inner joints (two influences there). Unused slots: joint 0, weight 0.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "skelseg/core/rig.h"
+#include "testing.h"
+
+namespace skelseg::testing {
+
+inline Rig cylinder_rig(int segments = 24, int rings = 17) {
+  constexpr double kPi = 3.14159265358979323846;
+  const float radius = 0.05f, height = 0.4f;
+  Rig rig;
+  rig.name = "cylinder";
+  const char* names[] = {"pelvis", "spine", "neck", "head"};
+  for (int j = 0; j < 4; ++j) {
+    rig.joints.push_back({names[j], j - 1, Eigen::Vector3d(0, 0.1 * j, 0)});
+  }
+  Mesh& mesh = rig.mesh;
+  auto add = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
+    mesh.positions.push_back(p);
+    mesh.normals.push_back(n);
+    mesh.colors.push_back({static_cast<uint8_t>(255 * p.y() / height), 128,
+                           static_cast<uint8_t>(255 - 255 * p.y() / height)});
+    mesh.bone.push_back(0);
+    mesh.solid_voxel.push_back(-1);
+    mesh.part.push_back(0);
+  };
+  for (int r = 0; r < rings; ++r) {
+    const float y = height * r / (rings - 1);
+    for (int s = 0; s < segments; ++s) {
+      const double a = 2 * kPi * s / segments;
+      const Eigen::Vector3f n(static_cast<float>(std::cos(a)), 0, static_cast<float>(-std::sin(a)));
+      add(Eigen::Vector3f(radius * n.x(), y, radius * n.z()), n);
+    }
+  }
+  const int bottom = static_cast<int>(mesh.positions.size());
+  add(Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(0, -1, 0));
+  const int top = bottom + 1;
+  add(Eigen::Vector3f(0, height, 0), Eigen::Vector3f(0, 1, 0));
+  auto at = [&](int r, int s) { return r * segments + (s % segments); };
+  // Counter-clockwise seen from outside: around +Y the angle turns from +X to -Z.
+  for (int r = 0; r + 1 < rings; ++r) {
+    for (int s = 0; s < segments; ++s) {
+      mesh.triangles.push_back({at(r, s), at(r, s + 1), at(r + 1, s + 1)});
+      mesh.triangles.push_back({at(r, s), at(r + 1, s + 1), at(r + 1, s)});
+    }
+  }
+  for (int s = 0; s < segments; ++s) {
+    mesh.triangles.push_back({bottom, at(0, s + 1), at(0, s)});
+    mesh.triangles.push_back({top, at(rings - 1, s), at(rings - 1, s + 1)});
+  }
+
+  for (const Eigen::Vector3f& p : mesh.positions) {
+    std::array<uint16_t, kMaxSkinInfluences> joints{0, 0, 0, 0};
+    std::array<float, kMaxSkinInfluences> weights{0, 0, 0, 0};
+    const double blend = 0.03;
+    int lower = p.y() < 0.15 ? 0 : 1;  // the segment's joint below the nearest inner joint
+    const double boundary = 0.1 * (lower + 1);
+    const double t = std::clamp((p.y() - (boundary - blend)) / (2 * blend), 0.0, 1.0);
+    if (t <= 0 || t >= 1) {
+      joints[0] = static_cast<uint16_t>(t <= 0 ? lower : lower + 1);
+      weights[0] = 1;
+    } else {
+      const bool upper_first = t > 0.5;
+      joints[0] = static_cast<uint16_t>(upper_first ? lower + 1 : lower);
+      joints[1] = static_cast<uint16_t>(upper_first ? lower : lower + 1);
+      weights[0] = static_cast<float>(upper_first ? t : 1 - t);
+      weights[1] = 1 - weights[0];
+    }
+    rig.skin.joints.push_back(joints);
+    rig.skin.weights.push_back(weights);
+  }
+  return rig;
+}
+
+// What blender_check_rig.py compares against (model frame).
+inline nlohmann::json blender_expectation(const Rig& rig, const std::string& pose_bone) {
+  nlohmann::json bones = nlohmann::json::array();
+  for (const RigJoint& joint : rig.joints) {
+    bones.push_back({{"name", joint.name},
+                     {"parent", joint.parent < 0 ? nlohmann::json(nullptr)
+                                                 : nlohmann::json(rig.joints[joint.parent].name)}});
+  }
+  nlohmann::json vertices = nlohmann::json::array(), weights = nlohmann::json::array();
+  for (size_t v = 0; v < rig.mesh.vertex_count(); ++v) {
+    const Eigen::Vector3f& p = rig.mesh.positions[v];
+    vertices.push_back({p.x(), p.y(), p.z()});
+    nlohmann::json w = nlohmann::json::object();
+    for (int k = 0; k < kMaxSkinInfluences; ++k) {
+      if (rig.skin.weights[v][k] > 0) {
+        w[rig.joints[rig.skin.joints[v][k]].name] = rig.skin.weights[v][k];
+      }
+    }
+    weights.push_back(w);
+  }
+  return {{"bones", bones}, {"vertices", vertices}, {"weights", weights},
+          {"pose_bone", pose_bone}, {"tolerance_m", 1e-4}};
+}
+
+inline bool have_command(const std::string& name) {
+  return run_shell("command -v " + name + " >/dev/null 2>&1").exit_code == 0;
+}
+
+// Why the validator cannot run here, or "" when it can.
+inline std::string gltf_validator_missing() {
+  if (!have_command("node")) return "node is not installed (scripts/install_deps.sh)";
+  if (!std::filesystem::exists(repo_dir() / "tools/gltf_validator/node_modules/gltf-validator")) {
+    return "gltf-validator is not installed (tools/gltf_validator/install.sh)";
+  }
+  return "";
+}
+
+inline CommandResult run_gltf_validator(const std::filesystem::path& glb) {
+  return run_shell("node '" + (repo_dir() / "tools/gltf_validator/validate.js").string() + "' '" +
+                   glb.string() + "'");
+}
+
+inline std::string blender_missing() {
+  return have_command("blender") ? "" : "blender is not installed (scripts/install_deps.sh)";
+}
+
+// Runs scripts/blender_check_rig.py on `file` against blender_expectation(rig, pose_bone).
+inline CommandResult run_blender_check(const std::filesystem::path& file, const Rig& rig,
+                                       const std::string& pose_bone) {
+  const std::filesystem::path expect = file.string() + ".expect.json";
+  write_text(expect, blender_expectation(rig, pose_bone).dump());
+  return run_shell("blender -b --factory-startup --python '" +
+                   (repo_dir() / "scripts/blender_check_rig.py").string() + "' -- '" +
+                   file.string() + "' '" + expect.string() + "' 2>&1");
+}
+
+}  // namespace skelseg::testing

@@ -1,0 +1,288 @@
+// write_gltf against truth: tinygltf reads back the same mesh, skin and skeleton; the
+// Khronos validator finds nothing to report; Blender imports it, upright at true size,
+// with the weights in the vertex groups and a bone that moves what it should.
+#include "skelseg/io/write_gltf.h"
+
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "skelseg/core/error.h"
+#include "support/export_test_rig.h"
+#include "support/testing.h"
+
+namespace skelseg {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ScratchDir;
+
+tinygltf::Model load_glb(const fs::path& path) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  const bool ok = loader.LoadBinaryFromFile(&model, &err, &warn, path.string());
+  EXPECT_TRUE(ok) << err;
+  EXPECT_EQ(warn, "");
+  return model;
+}
+
+// Element `i`, component `c` of an accessor, as double (tightly packed views only).
+double component(const tinygltf::Model& model, int accessor_index, size_t i, int c) {
+  const tinygltf::Accessor& accessor = model.accessors[accessor_index];
+  const tinygltf::BufferView& view = model.bufferViews[accessor.bufferView];
+  const int size = tinygltf::GetComponentSizeInBytes(accessor.componentType);
+  const int count = tinygltf::GetNumComponentsInType(accessor.type);
+  const unsigned char* p = model.buffers[view.buffer].data.data() + view.byteOffset +
+                           accessor.byteOffset + (i * count + c) * size;
+  switch (accessor.componentType) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return *p;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t s;
+      std::memcpy(&s, p, 2);
+      return s;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t u;
+      std::memcpy(&u, p, 4);
+      return u;
+    }
+  }
+  ADD_FAILURE() << "unexpected component type " << accessor.componentType;
+  return 0;
+}
+
+uint8_t linear_to_srgb_byte(double linear) {
+  const double c = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1 / 2.4) - 0.055;
+  return static_cast<uint8_t>(std::lround(255 * c));
+}
+
+// The rig a tinygltf load gives back must be the rig written.
+void expect_same_rig(const Rig& rig, const tinygltf::Model& model) {
+  ASSERT_EQ(model.meshes.size(), 1u);
+  ASSERT_EQ(model.meshes[0].primitives.size(), 1u);
+  ASSERT_EQ(model.skins.size(), 1u);
+  const tinygltf::Primitive& primitive = model.meshes[0].primitives[0];
+  const size_t n = rig.mesh.vertex_count();
+  const size_t joints = rig.joints.size();
+  for (const char* attribute : {"POSITION", "NORMAL", "COLOR_0", "JOINTS_0", "WEIGHTS_0"}) {
+    ASSERT_TRUE(primitive.attributes.count(attribute)) << attribute;
+    EXPECT_EQ(model.accessors[primitive.attributes.at(attribute)].count, n) << attribute;
+  }
+  const int position = primitive.attributes.at("POSITION");
+  const int normal = primitive.attributes.at("NORMAL");
+  const int color = primitive.attributes.at("COLOR_0");
+  const int joint = primitive.attributes.at("JOINTS_0");
+  const int weight = primitive.attributes.at("WEIGHTS_0");
+  EXPECT_EQ(model.accessors[joint].componentType, joints < 256
+                                                      ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE
+                                                      : TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  EXPECT_EQ(model.accessors[weight].componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3f& p = rig.mesh.positions[v];
+    const Eigen::Vector3f u = rig.mesh.normals[v].normalized();
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(component(model, position, v, a), p[a]) << "vertex " << v;
+      ASSERT_NEAR(component(model, normal, v, a), u[a], 1e-6) << "vertex " << v;
+      ASSERT_EQ(linear_to_srgb_byte(component(model, color, v, a)), rig.mesh.colors[v][a])
+          << "vertex " << v;
+    }
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+    double sum = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double w = component(model, weight, v, k);
+      ASSERT_NEAR(w, rig.skin.weights[v][k], 1e-6) << "vertex " << v;
+      // Zero-weight slots name joint 0; others the rig's joint.
+      ASSERT_EQ(component(model, joint, v, k), w > 0 ? rig.skin.joints[v][k] : 0) << v;
+      sum += w;
+    }
+    // The validator's test: the float32 weights sum to 1 within 2e-7 per weight.
+    ASSERT_NEAR(sum, 1.0, 8e-7) << "vertex " << v;
+  }
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(model.accessors[position].minValues[a], lo[a]);
+    EXPECT_EQ(model.accessors[position].maxValues[a], hi[a]);
+  }
+  const int indices = primitive.indices;
+  ASSERT_EQ(model.accessors[indices].count, 3 * rig.mesh.triangles.size());
+  EXPECT_EQ(model.accessors[indices].componentType,
+            n <= 65536 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                       : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  for (size_t t = 0; t < rig.mesh.triangles.size(); ++t) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(component(model, indices, 3 * t + c, 0), rig.mesh.triangles[t][c]);
+    }
+  }
+
+  // Skeleton: skin joint j is Rig joint j, named and parented alike, and the node
+  // translations add up to the joint positions.
+  const tinygltf::Skin& skin = model.skins[0];
+  ASSERT_EQ(skin.joints.size(), joints);
+  std::vector<int> parent_of(model.nodes.size(), -1);
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    for (int c : model.nodes[i].children) parent_of[c] = static_cast<int>(i);
+  }
+  for (size_t j = 0; j < joints; ++j) {
+    const tinygltf::Node& node = model.nodes[skin.joints[j]];
+    EXPECT_EQ(node.name, rig.joints[j].name);
+    const int parent = parent_of[skin.joints[j]];
+    if (rig.joints[j].parent < 0) {
+      EXPECT_EQ(parent, -1);
+      EXPECT_EQ(skin.skeleton, skin.joints[j]);
+    } else {
+      EXPECT_EQ(parent, skin.joints[rig.joints[j].parent]) << rig.joints[j].name;
+    }
+    Eigen::Vector3d world = Eigen::Vector3d::Zero();
+    for (int at = skin.joints[j]; at >= 0; at = parent_of[at]) {
+      ASSERT_EQ(model.nodes[at].translation.size(), 3u);
+      EXPECT_TRUE(model.nodes[at].rotation.empty() && model.nodes[at].scale.empty());
+      world += Eigen::Vector3d(model.nodes[at].translation.data());
+    }
+    EXPECT_NEAR((world - rig.joints[j].position).norm(), 0, 1e-6) << rig.joints[j].name;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        const double expected = r == c ? 1.0 : (c == 3 && r < 3 ? -rig.joints[j].position[r] : 0.0);
+        EXPECT_NEAR(component(model, skin.inverseBindMatrices, j, 4 * c + r), expected, 1e-7);
+      }
+    }
+  }
+
+  // The mesh node: at the scene root, untransformed, with the mesh and skin.
+  ASSERT_EQ(model.scenes.size(), 1u);
+  int mesh_node = -1;
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    if (model.nodes[i].mesh == 0) mesh_node = static_cast<int>(i);
+  }
+  ASSERT_GE(mesh_node, 0);
+  const tinygltf::Node& node = model.nodes[mesh_node];
+  EXPECT_EQ(node.skin, 0);
+  EXPECT_EQ(parent_of[mesh_node], -1);
+  EXPECT_TRUE(node.translation.empty() && node.rotation.empty() && node.scale.empty() &&
+              node.matrix.empty());
+  const std::vector<int>& roots = model.scenes[0].nodes;
+  EXPECT_NE(std::find(roots.begin(), roots.end(), mesh_node), roots.end());
+}
+
+void expect_validator_clean(const fs::path& glb) {
+  const std::string missing = testing::gltf_validator_missing();
+  if (!missing.empty()) GTEST_SKIP() << "glTF validator not run: " << missing;
+  const testing::CommandResult result = testing::run_gltf_validator(glb);
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  const auto report = nlohmann::json::parse(result.output);
+  EXPECT_EQ(report.at("errors"), 0) << result.output;
+  EXPECT_EQ(report.at("warnings"), 0) << result.output;
+}
+
+TEST(WriteGltf, TinygltfReadsBackTheSameRig) {
+  ScratchDir dir("write_gltf_roundtrip");
+  const Rig rig = testing::cylinder_rig();
+  write_gltf(rig, (dir / "cylinder.glb").string());
+  expect_same_rig(rig, load_glb(dir / "cylinder.glb"));
+}
+
+TEST(WriteGltf, ValidatorReportsNothing) {
+  ScratchDir dir("write_gltf_validator");
+  write_gltf(testing::cylinder_rig(), (dir / "cylinder.glb").string());
+  expect_validator_clean(dir / "cylinder.glb");
+}
+
+// Four influences with awkward float weights, 300 joints (UNSIGNED_SHORT joints) and
+// more than 65536 vertices (UNSIGNED_INT indices): read back and validated.
+TEST(WriteGltf, ManyJointsManyVerticesAndFourInfluences) {
+  ScratchDir dir("write_gltf_large");
+  Rig rig = testing::cylinder_rig(64, 1100);
+  ASSERT_GT(rig.mesh.vertex_count(), 65536u);
+  rig.joints.clear();
+  for (int j = 0; j < 300; ++j) {
+    rig.joints.push_back({"joint_" + std::to_string(j), j - 1, Eigen::Vector3d(0, 0.4 * j / 299, 0)});
+  }
+  std::mt19937 random(5);
+  std::uniform_int_distribution<int> pick(0, 299);
+  std::uniform_real_distribution<double> share(0.01, 1.0);
+  for (size_t v = 0; v < rig.mesh.vertex_count(); ++v) {
+    std::array<double, 4> w{share(random), share(random), share(random), share(random)};
+    const double sum = w[0] + w[1] + w[2] + w[3];
+    std::sort(w.rbegin(), w.rend());
+    std::array<int, 4> j{};
+    for (int k = 0; k < 4; ++k) {
+      do {
+        j[k] = pick(random);
+      } while (std::find(j.begin(), j.begin() + k, j[k]) != j.begin() + k);
+      rig.skin.joints[v][k] = static_cast<uint16_t>(j[k]);
+      rig.skin.weights[v][k] = static_cast<float>(w[k] / sum);
+    }
+  }
+  write_gltf(rig, (dir / "large.glb").string());
+  expect_same_rig(rig, load_glb(dir / "large.glb"));
+  expect_validator_clean(dir / "large.glb");
+}
+
+TEST(WriteGltf, BlenderImportsItUprightWithWorkingSkin) {
+  const std::string missing = testing::blender_missing();
+  if (!missing.empty()) GTEST_SKIP() << "Blender check not run: " << missing;
+  ScratchDir dir("write_gltf_blender");
+  const Rig rig = testing::cylinder_rig();
+  write_gltf(rig, (dir / "cylinder.glb").string());
+  const testing::CommandResult result = testing::run_blender_check(dir / "cylinder.glb", rig, "spine");
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("blender_check_rig: {"), std::string::npos) << result.output;
+}
+
+TEST(WriteGltf, BadRigIsAnInputErrorNamingTheFile) {
+  ScratchDir dir("write_gltf_bad");
+  const std::string path = (dir / "empty.glb").string();
+  Rig empty = testing::cylinder_rig();
+  empty.mesh = Mesh{};
+  empty.skin = SkinWeights{};
+  EXPECT_EQ(testing::error_of([&] { write_gltf(empty, path); }),
+            path + ":mesh: empty mesh: nothing to export");
+  Rig bad_weights = testing::cylinder_rig();
+  bad_weights.skin.weights[7] = {0.5f, 0.2f, 0, 0};
+  EXPECT_EQ(testing::error_of([&] { write_gltf(bad_weights, path); }),
+            path + ":skin/weights/7: weights sum to 0.700000, not 1");
+  Rig two_roots = testing::cylinder_rig();
+  two_roots.joints[2].parent = -1;
+  EXPECT_EQ(testing::error_of([&] { write_gltf(two_roots, path); }),
+            path + ":joints: 2 root joints (the skin needs one)");
+  EXPECT_FALSE(fs::exists(path));
+}
+
+// A write that fails leaves nothing under the final name and no temporary file.
+TEST(WriteGltf, FailedWriteNamesThePathAndLeavesNothing) {
+  ScratchDir dir("write_gltf_fail");
+  const Rig rig = testing::cylinder_rig();
+  const std::string missing_folder = (dir / "no" / "such" / "a.glb").string();
+  try {
+    write_gltf(rig, missing_folder);
+    ADD_FAILURE() << "no error";
+  } catch (const InternalError& e) {
+    EXPECT_NE(std::string(e.what()).find(missing_folder), std::string::npos) << e.what();
+  }
+  // The final name is a non-empty folder: the temporary file is written, the rename fails.
+  const fs::path occupied = dir / "occupied.glb";
+  fs::create_directories(occupied / "inside");
+  EXPECT_THROW(write_gltf(rig, occupied.string()), InternalError);
+  EXPECT_TRUE(fs::is_directory(occupied / "inside"));
+  size_t entries = 0;
+  for (const auto& entry : fs::directory_iterator(dir.path())) {
+    ++entries;
+    EXPECT_EQ(entry.path().filename(), "occupied.glb") << "left behind: " << entry.path();
+  }
+  EXPECT_EQ(entries, 1u);
+}
+
+}  // namespace
+}  // namespace skelseg
