@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
 # run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
-# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance]
+# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [export]
 # Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,6 +36,10 @@ print(f"fusion {m2['width']}x{m2['height']} into {m2['resolution']}^3, {m2['fram
       f"speed-up vs Open3D's fastest: {fast / m2['ms_per_frame']:.2f}x")
 PY
       done
+      ;;
+    export)
+      # Both formats for a 50k-vertex, 18-joint rig; no peer (issue 5 item 7: < 100 ms).
+      "$build/bench_export" --repeat 7 --out "$work"
       ;;
     cleanup)
       # No peer does the paper's visibility clean-up; the targets are absolute (issue 3).

@@ -6,7 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <sstream>
+#include <ostream>
+#include <streambuf>
 
 #include "skelseg/core/error.h"
 #include "skelseg/io/check_rig_for_export.h"
@@ -64,6 +65,26 @@ std::array<float, 256> srgb_to_linear_table() {
   }
   return table;
 }
+
+// An ostream target that appends to a pre-reserved string: an ostringstream would
+// grow by doubling and copy the megabytes of the BIN chunk several times.
+class StringSink : public std::streambuf {
+ public:
+  explicit StringSink(std::string& out) : out_(out) {}
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (c != traits_type::eof()) out_.push_back(static_cast<char>(c));
+    return c;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    out_.append(s, static_cast<size_t>(n));
+    return n;
+  }
+
+ private:
+  std::string& out_;
+};
 
 template <class T>
 void put(unsigned char*& out, T value) {
@@ -240,12 +261,15 @@ std::string glb_bytes(const Rig& rig, const std::string& source) {
   model.scenes.push_back(scene);
   model.defaultScene = 0;
 
-  std::ostringstream stream;
+  std::string bytes;
+  bytes.reserve(model.buffers[0].data.size() + 64 * 1024 + 256 * joints);
+  StringSink sink(bytes);
+  std::ostream stream(&sink);
   tinygltf::TinyGLTF gltf;
-  if (!gltf.WriteGltfSceneToStream(&model, stream, false, true)) {
+  if (!gltf.WriteGltfSceneToStream(&model, stream, false, true) || !stream) {
     throw InternalError("cannot encode " + source + " as glTF");
   }
-  return stream.str();
+  return bytes;
 }
 
 void write_gltf(const Rig& rig, const std::string& path) {
