@@ -1,0 +1,187 @@
+#include "skelseg/render/render_mesh.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace skelseg {
+
+RenderView front_view() { return {-Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY()}; }
+RenderView side_view() { return {-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}; }
+RenderView top_view() { return {-Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitZ()}; }
+
+namespace {
+
+constexpr int kBandRows = 32;
+
+ScreenProjection fit_projection(const std::vector<Eigen::Vector3f>& positions,
+                                const RenderView& view, const RenderOptions& options) {
+  ScreenProjection proj;
+  if (view.direction.norm() < 1e-12) throw std::invalid_argument("render_mesh: zero view direction");
+  proj.direction = view.direction.normalized();
+  const Eigen::Vector3d up = view.up - view.up.dot(proj.direction) * proj.direction;
+  if (up.norm() < 1e-9 * std::max(1.0, view.up.norm()))
+    throw std::invalid_argument("render_mesh: the up hint is zero or parallel to the view");
+  proj.up = up.normalized();
+  proj.right = proj.direction.cross(proj.up);
+
+  Eigen::AlignedBox2d rect;  // (right, up) coordinates, m
+  if (options.fit_box) {
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p = options.fit_box->corner(Eigen::AlignedBox3d::CornerType(c));
+      rect.extend(Eigen::Vector2d(p.dot(proj.right), p.dot(proj.up)));
+    }
+  } else {
+    for (const auto& pf : positions) {
+      const Eigen::Vector3d p = pf.cast<double>();
+      rect.extend(Eigen::Vector2d(p.dot(proj.right), p.dot(proj.up)));
+    }
+  }
+  const double room_x = options.width - 2.0 * options.margin;
+  const double room_y = options.height - 2.0 * options.margin;
+  if (rect.isEmpty()) rect = Eigen::AlignedBox2d(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
+  const Eigen::Vector2d size = rect.sizes();
+  // A flat extent (a line, a point) does not limit the scale; a single point gets 1 px/m.
+  constexpr double kTiny = 1e-12;
+  const double limit = std::numeric_limits<double>::infinity();
+  proj.scale = std::min(size.x() > kTiny ? room_x / size.x() : limit,
+                        size.y() > kTiny ? room_y / size.y() : limit);
+  if (!std::isfinite(proj.scale)) proj.scale = 1.0;
+  const Eigen::Vector2d centre = rect.center();
+  proj.offset = Eigen::Vector2d(0.5 * options.width - proj.scale * centre.x(),
+                                0.5 * options.height + proj.scale * centre.y());
+  return proj;
+}
+
+double edge(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  return (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
+}
+
+}  // namespace
+
+MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
+                       const std::vector<std::array<int32_t, 3>>& triangles,
+                       const std::vector<std::array<uint8_t, 3>>& colors,
+                       const std::vector<Eigen::Vector3f>& normals, const RenderView& view,
+                       const RenderOptions& options) {
+  const size_t n = positions.size();
+  if (!colors.empty() && colors.size() != n)
+    throw std::invalid_argument("render_mesh: colours not parallel to positions");
+  if (!normals.empty() && normals.size() != n)
+    throw std::invalid_argument("render_mesh: normals not parallel to positions");
+  if (options.width < 8 || options.height < 8 || options.margin < 0 ||
+      2 * options.margin >= std::min(options.width, options.height))
+    throw std::invalid_argument("render_mesh: image of " + std::to_string(options.width) + "x" +
+                                std::to_string(options.height) + " with margin " +
+                                std::to_string(options.margin) + " leaves no room");
+  for (const auto& t : triangles)
+    for (int32_t v : t)
+      if (v < 0 || size_t(v) >= n) throw std::invalid_argument("render_mesh: triangle index out of range");
+
+  MeshRender out;
+  out.projection = fit_projection(positions, view, options);
+  const ScreenProjection& proj = out.projection;
+  const int W = options.width, H = options.height;
+
+  std::vector<Eigen::Vector2d> screen(n);
+  std::vector<double> depth(n);
+  for (size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3d p = positions[v].cast<double>();
+    screen[v] = proj.to_pixel(p);
+    depth[v] = proj.depth(p);
+  }
+
+  // Bin triangles into horizontal bands (in triangle order, so each band is deterministic).
+  const int bands = (H + kBandRows - 1) / kBandRows;
+  std::vector<std::vector<int32_t>> band_triangles(bands);
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    const auto& tri = triangles[t];
+    const double y_min = std::min({screen[tri[0]].y(), screen[tri[1]].y(), screen[tri[2]].y()});
+    const double y_max = std::max({screen[tri[0]].y(), screen[tri[1]].y(), screen[tri[2]].y()});
+    if (!(y_max >= 0.0) || !(y_min <= H)) continue;  // also drops NaN
+    const int b0 = std::clamp(int(std::floor((y_min - 0.5) / kBandRows)), 0, bands - 1);
+    const int b1 = std::clamp(int(std::floor((y_max - 0.5) / kBandRows)), 0, bands - 1);
+    for (int b = b0; b <= b1; ++b) band_triangles[b].push_back(int32_t(t));
+  }
+
+  out.depth = cv::Mat(H, W, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  out.image = cv::Mat(H, W, CV_8UC3,
+                      cv::Scalar(options.background[2], options.background[1], options.background[0]));
+  const Eigen::Vector3d light =
+      (-proj.direction + 0.6 * proj.up - 0.4 * proj.right).normalized();
+  const Eigen::Vector3d to_camera = -proj.direction;
+
+  tbb::parallel_for(0, bands, [&](int band) {
+    const int row0 = band * kBandRows, row1 = std::min(H, row0 + kBandRows);
+    std::vector<int32_t> owner(size_t(row1 - row0) * W, -1);
+    std::vector<Eigen::Vector3d> bary(owner.size());
+    for (int32_t t : band_triangles[band]) {
+      const auto& tri = triangles[t];
+      const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
+      // Each edge is evaluated from its lower vertex index, so two triangles sharing it
+      // get exactly opposite values: a pixel centre on the edge belongs to at least one.
+      auto edge_of = [&](int32_t i, int32_t j, const Eigen::Vector2d& p) {
+        return i < j ? edge(screen[i], screen[j], p) : -edge(screen[j], screen[i], p);
+      };
+      const double area = edge(a, b, c);
+      if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
+      const int x0 = std::max(0, int(std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5)));
+      const int x1 = std::min(W - 1, int(std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5)));
+      const int y0 = std::max(row0, int(std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5)));
+      const int y1 = std::min(row1 - 1, int(std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5)));
+      for (int y = y0; y <= y1; ++y) {
+        float* zrow = out.depth.ptr<float>(y);
+        for (int x = x0; x <= x1; ++x) {
+          const Eigen::Vector2d p(x + 0.5, y + 0.5);
+          const double w0 = edge_of(tri[1], tri[2], p) / area, w1 = edge_of(tri[2], tri[0], p) / area,
+                       w2 = edge_of(tri[0], tri[1], p) / area;
+          if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+          const float z = float(w0 * depth[tri[0]] + w1 * depth[tri[1]] + w2 * depth[tri[2]]);
+          if (!(z < zrow[x])) continue;
+          zrow[x] = z;
+          const size_t i = size_t(y - row0) * W + x;
+          owner[i] = t;
+          bary[i] = Eigen::Vector3d(w0, w1, w2);
+        }
+      }
+    }
+    // Shade each covered pixel once.
+    for (int y = row0; y < row1; ++y) {
+      cv::Vec3b* row = out.image.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < W; ++x) {
+        const size_t i = size_t(y - row0) * W + x;
+        const int32_t t = owner[i];
+        if (t < 0) continue;
+        const auto& tri = triangles[t];
+        const Eigen::Vector3d& w = bary[i];
+        Eigen::Vector3d normal;
+        if (!normals.empty()) {
+          normal = w[0] * normals[tri[0]].cast<double>() + w[1] * normals[tri[1]].cast<double>() +
+                   w[2] * normals[tri[2]].cast<double>();
+        } else {
+          const Eigen::Vector3d p0 = positions[tri[0]].cast<double>();
+          normal = (positions[tri[1]].cast<double>() - p0).cross(positions[tri[2]].cast<double>() - p0);
+        }
+        if (normal.norm() > 0) normal.normalize();
+        if (normal.dot(to_camera) < 0) normal = -normal;  // two-sided
+        const double shade = options.ambient + (1.0 - options.ambient) * std::max(0.0, normal.dot(light));
+        Eigen::Vector3d rgb(200, 200, 200);
+        if (!colors.empty()) {
+          rgb.setZero();
+          for (int k = 0; k < 3; ++k)
+            rgb += w[k] * Eigen::Vector3d(colors[tri[k]][0], colors[tri[k]][1], colors[tri[k]][2]);
+        }
+        rgb = (rgb * shade).cwiseMax(0.0).cwiseMin(255.0);
+        row[x] = cv::Vec3b(uint8_t(std::lround(rgb.z())), uint8_t(std::lround(rgb.y())),
+                           uint8_t(std::lround(rgb.x())));
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace skelseg
