@@ -1,0 +1,182 @@
+// Skinning and preview rendering on the synthetic humanoid (17 bones): voxelised from
+// its signed distance over the paper's 0.25 m cube at 128^3 (as tests/test_segment_truth),
+// seeded from the true nodes, fields by fast marching, voxels assigned to bones. The mesh
+// is the solid's voxel boundary (each boundary face split into four triangles about its
+// centre, so ~50k vertices), each vertex taking its bone and solid voxel from an adjacent
+// solid voxel. Times (best of `repeats`): skin_weights, pose_rig of the named poses, and
+// render_mesh of the front/side/top views plus each pose at 480x480, and PNG encoding.
+// Prints one JSON line. With an output folder it writes the renders as PNG files.
+// Usage: bench_skin_weights [resolution=128] [threads=2] [repeats=5] [out_dir]
+// (128^3 gives ~44k vertices, 136^3 ~50k.)
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "skelseg/distance/bone_distances.h"
+#include "skelseg/distance/bone_seeds.h"
+#include "skelseg/render/bone_palette.h"
+#include "skelseg/render/encode_png.h"
+#include "skelseg/render/render_mesh.h"
+#include "skelseg/segment/assign_bones.h"
+#include "skelseg/skin/named_poses.h"
+#include "skelseg/skin/pose_rig.h"
+#include "skelseg/skin/skin_weights.h"
+#include "skelseg/synth/toy_model.h"
+
+namespace {
+
+using namespace skelseg;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+template <class F>
+double best_ms(int repeats, F&& f) {
+  double best = 1e300;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    f();
+    best = std::min(best, ms_since(t0));
+  }
+  return best;
+}
+
+// The voxel boundary of the solid as a triangle mesh in the grid's world frame.
+Mesh boundary_mesh(const SolidIndex& index, const std::vector<int32_t>& voxel_bone) {
+  Mesh mesh;
+  std::map<std::array<int, 3>, int32_t> corner_id;  // doubled coordinates -> vertex
+  const VolumeGrid& g = index.grid;
+  auto vertex = [&](const std::array<int, 3>& key2, int32_t s) {
+    auto [it, fresh] = corner_id.emplace(key2, int32_t(mesh.positions.size()));
+    if (fresh) {
+      const Eigen::Vector3d local = Eigen::Vector3d(key2[0], key2[1], key2[2]) * (0.5 * g.voxel_size);
+      mesh.positions.push_back((g.grid_to_world * local).cast<float>());
+      mesh.solid_voxel.push_back(s);
+      mesh.bone.push_back(voxel_bone[s]);
+      mesh.part.push_back(0);
+      mesh.colors.push_back(bone_palette(voxel_bone[s]));
+    }
+    return it->second;
+  };
+  for (int32_t s = 0; s < index.size(); ++s) {
+    const Eigen::Vector3i v = index.voxel(s);
+    for (int d = 0; d < 6; ++d) {
+      if (index.neighbours[s][d] >= 0) continue;
+      const int axis = d / 2, sign = d % 2 ? 1 : -1;
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      std::array<int, 3> c{2 * v.x() + 1, 2 * v.y() + 1, 2 * v.z() + 1};
+      c[axis] += sign;
+      std::array<int32_t, 4> q;
+      const int du[4] = {-1, 1, 1, -1}, dw[4] = {-1, -1, 1, 1};
+      for (int i = 0; i < 4; ++i) {
+        std::array<int, 3> k = c;
+        k[u] += du[i];
+        k[w] += dw[i];
+        q[i] = vertex(k, s);
+      }
+      const int32_t centre = vertex(c, s);
+      for (int i = 0; i < 4; ++i) {
+        std::array<int32_t, 3> t{centre, q[i], q[(i + 1) % 4]};
+        if (sign < 0) std::swap(t[1], t[2]);  // CCW from outside
+        mesh.triangles.push_back(t);
+      }
+    }
+  }
+  return mesh;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int res = argc > 1 ? std::atoi(argv[1]) : 128;
+  const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
+  const std::string out_dir = argc > 4 ? argv[4] : "";
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
+
+  const ToyModel model = make_toy_model("humanoid", 7);
+  VolumeGrid grid;  // the model frame is the world here
+  grid.dims = Eigen::Vector3i(res, res, res);
+  grid.voxel_size = 0.25 / res;
+  grid.grid_to_world = Eigen::Translation3d(-0.125, 0.0, -0.125);
+  std::vector<uint8_t> solid(grid.count(), 0);
+  for (int k = 0; k < res; ++k)
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i) solid[grid.index(i, j, k)] = toy_sdf(model, grid.voxel_center_world(i, j, k)) < 0;
+  const SolidIndex index = make_solid_index(grid, solid);
+  const auto bones = model.tree.bones();
+  std::vector<std::vector<int32_t>> seeds;
+  std::vector<BoneShape> shapes;
+  for (const auto& [p, c] : bones) {
+    shapes.emplace_back(model.nodes[p], model.node_radii[p], model.nodes[c], model.node_radii[c]);
+    seeds.push_back(bone_seeds(index, shapes.back()).voxels);
+  }
+  auto t0 = Clock::now();
+  const std::vector<std::vector<float>> fields = bone_distances(index, seeds);
+  const double fields_ms = ms_since(t0);
+  const BoneAssignment assignment = assign_bones(fields, &index, &shapes);
+  std::vector<const std::vector<float>*> field_ptrs;
+  for (const auto& f : fields) field_ptrs.push_back(&f);
+
+  Rig rig;
+  rig.name = "bench_humanoid";
+  for (int i = 0; i < model.tree.size(); ++i)
+    rig.joints.push_back({model.tree.names[i], model.tree.parent[i], model.nodes[i]});
+  rig.mesh = boundary_mesh(index, assignment.bone);
+  const Eigen::Isometry3d world_to_model = Eigen::Isometry3d::Identity();
+
+  const double skin_ms = best_ms(repeats, [&] {
+    rig.skin = skin_weights(rig.mesh, index, field_ptrs, model.tree, world_to_model);
+  });
+  SkinOptions one_task;
+  one_task.grain = 1 << 30;
+  const double skin_1task_ms = best_ms(repeats, [&] {
+    skin_weights(rig.mesh, index, field_ptrs, model.tree, world_to_model, one_task);
+  });
+
+  const std::vector<RigPose> poses = named_poses(rig.joints);
+  std::vector<PosedMesh> posed(poses.size());
+  const double pose_ms = best_ms(repeats, [&] {
+    for (size_t p = 0; p < poses.size(); ++p) posed[p] = pose_rig(rig, poses[p]);
+  }) / std::max<size_t>(1, poses.size());
+
+  const std::vector<std::array<uint8_t, 3>> colors = bone_colors(rig.mesh);
+  std::map<std::string, MeshRender> renders;
+  const std::pair<const char*, RenderView> views[] = {{"front", front_view()}, {"side", side_view()}, {"top", top_view()}};
+  const double render_ms = best_ms(repeats, [&] {
+    for (const auto& [name, view] : views)
+      renders[name] = render_mesh(rig.mesh.positions, rig.mesh.triangles, colors, {}, view);
+  }) / 3.0;
+  RenderOptions shared;
+  Eigen::AlignedBox3d box;
+  for (const auto& p : rig.mesh.positions) box.extend(p.cast<double>());
+  for (const auto& pm : posed)
+    for (const auto& p : pm.positions) box.extend(p.cast<double>());
+  shared.fit_box = box;
+  for (size_t p = 0; p < poses.size(); ++p)
+    renders["pose_" + poses[p].name] = render_mesh(posed[p].positions, rig.mesh.triangles, colors, {}, front_view(), shared);
+  std::map<std::string, std::string> pngs;
+  const double png_ms = best_ms(repeats, [&] {
+    for (const auto& [name, r] : renders) pngs[name] = encode_png(r.image);
+  }) / double(renders.size());
+  if (!out_dir.empty())
+    for (const auto& [name, bytes] : pngs) std::ofstream(out_dir + "/" + name + ".png", std::ios::binary) << bytes;
+
+  size_t png_bytes = 0;
+  for (const auto& [name, bytes] : pngs) png_bytes += bytes.size();
+  std::printf("{\"case\": \"skin_weights\", \"resolution\": %d, \"threads\": %d, \"solid_voxels\": %d, \"bones\": %zu, "
+              "\"vertices\": %zu, \"triangles\": %zu, \"fields_ms\": %.1f, \"skin_ms\": %.2f, "
+              "\"skin_one_task_ms\": %.2f, \"pose_ms\": %.2f, \"poses\": %zu, \"render_ms_per_view\": %.2f, "
+              "\"png_ms_per_image\": %.2f, \"png_bytes_total\": %zu}\n",
+              res, threads, index.size(), bones.size(), rig.mesh.vertex_count(), rig.mesh.triangles.size(),
+              fields_ms, skin_ms, skin_1task_ms, pose_ms, poses.size(), render_ms, png_ms, png_bytes);
+  return 0;
+}
