@@ -23,6 +23,7 @@
 #include "skelseg/render/bone_palette.h"
 #include "skelseg/render/encode_png.h"
 #include "skelseg/render/render_mesh.h"
+#include "skelseg/render/voxel_boundary_mesh.h"
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/skin/named_poses.h"
 #include "skelseg/skin/pose_rig.h"
@@ -47,50 +48,6 @@ double best_ms(int repeats, F&& f) {
     best = std::min(best, ms_since(t0));
   }
   return best;
-}
-
-// The voxel boundary of the solid as a triangle mesh in the grid's world frame.
-Mesh boundary_mesh(const SolidIndex& index, const std::vector<int32_t>& voxel_bone) {
-  Mesh mesh;
-  std::map<std::array<int, 3>, int32_t> corner_id;  // doubled coordinates -> vertex
-  const VolumeGrid& g = index.grid;
-  auto vertex = [&](const std::array<int, 3>& key2, int32_t s) {
-    auto [it, fresh] = corner_id.emplace(key2, int32_t(mesh.positions.size()));
-    if (fresh) {
-      const Eigen::Vector3d local = Eigen::Vector3d(key2[0], key2[1], key2[2]) * (0.5 * g.voxel_size);
-      mesh.positions.push_back((g.grid_to_world * local).cast<float>());
-      mesh.solid_voxel.push_back(s);
-      mesh.bone.push_back(voxel_bone[s]);
-      mesh.part.push_back(0);
-      mesh.colors.push_back(bone_palette(voxel_bone[s]));
-    }
-    return it->second;
-  };
-  for (int32_t s = 0; s < index.size(); ++s) {
-    const Eigen::Vector3i v = index.voxel(s);
-    for (int d = 0; d < 6; ++d) {
-      if (index.neighbours[s][d] >= 0) continue;
-      const int axis = d / 2, sign = d % 2 ? 1 : -1;
-      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-      std::array<int, 3> c{2 * v.x() + 1, 2 * v.y() + 1, 2 * v.z() + 1};
-      c[axis] += sign;
-      std::array<int32_t, 4> q;
-      const int du[4] = {-1, 1, 1, -1}, dw[4] = {-1, -1, 1, 1};
-      for (int i = 0; i < 4; ++i) {
-        std::array<int, 3> k = c;
-        k[u] += du[i];
-        k[w] += dw[i];
-        q[i] = vertex(k, s);
-      }
-      const int32_t centre = vertex(c, s);
-      for (int i = 0; i < 4; ++i) {
-        std::array<int32_t, 3> t{centre, q[i], q[(i + 1) % 4]};
-        if (sign < 0) std::swap(t[1], t[2]);  // CCW from outside
-        mesh.triangles.push_back(t);
-      }
-    }
-  }
-  return mesh;
 }
 
 }  // namespace
@@ -130,8 +87,10 @@ int main(int argc, char** argv) {
   rig.name = "bench_humanoid";
   for (int i = 0; i < model.tree.size(); ++i)
     rig.joints.push_back({model.tree.names[i], model.tree.parent[i], model.nodes[i]});
-  rig.mesh = boundary_mesh(index, assignment.bone);
   const Eigen::Isometry3d world_to_model = Eigen::Isometry3d::Identity();
+  auto t_mesh = Clock::now();
+  rig.mesh = voxel_boundary_mesh(index, world_to_model, &assignment.bone);
+  const double mesh_ms = ms_since(t_mesh);
 
   const double skin_ms = best_ms(repeats, [&] {
     rig.skin = skin_weights(rig.mesh, index, field_ptrs, model.tree, world_to_model);
@@ -173,10 +132,10 @@ int main(int argc, char** argv) {
   size_t png_bytes = 0;
   for (const auto& [name, bytes] : pngs) png_bytes += bytes.size();
   std::printf("{\"case\": \"skin_weights\", \"resolution\": %d, \"threads\": %d, \"solid_voxels\": %d, \"bones\": %zu, "
-              "\"vertices\": %zu, \"triangles\": %zu, \"fields_ms\": %.1f, \"skin_ms\": %.2f, "
+              "\"vertices\": %zu, \"triangles\": %zu, \"fields_ms\": %.1f, \"boundary_mesh_ms\": %.1f, \"skin_ms\": %.2f, "
               "\"skin_one_task_ms\": %.2f, \"pose_ms\": %.2f, \"poses\": %zu, \"render_ms_per_view\": %.2f, "
               "\"png_ms_per_image\": %.2f, \"png_bytes_total\": %zu}\n",
               res, threads, index.size(), bones.size(), rig.mesh.vertex_count(), rig.mesh.triangles.size(),
-              fields_ms, skin_ms, skin_1task_ms, pose_ms, poses.size(), render_ms, png_ms, png_bytes);
+              fields_ms, mesh_ms, skin_ms, skin_1task_ms, pose_ms, poses.size(), render_ms, png_ms, png_bytes);
   return 0;
 }

@@ -9,6 +9,9 @@
 #include "skelseg/render/draw_labelled_points.h"
 #include "skelseg/render/encode_png.h"
 #include "skelseg/render/render_mesh.h"
+#include "skelseg/render/voxel_boundary_mesh.h"
+
+#include <map>
 
 namespace {
 
@@ -151,6 +154,51 @@ TEST(RenderMesh, PngBytesDecodeBack) {
   ASSERT_EQ(back.cols, r.image.cols);
   EXPECT_EQ(cv::norm(back, r.image, cv::NORM_INF), 0.0);
   EXPECT_THROW(encode_png(cv::Mat()), std::invalid_argument);
+}
+
+TEST(VoxelBoundaryMesh, ClosedOutwardBoxOfVoxels) {
+  // Voxels (1..2, 1..3, 2..5) of a 5 x 6 x 8 grid, 1 cm: a 2 x 3 x 4 cm box.
+  VolumeGrid g;
+  g.dims = Eigen::Vector3i(5, 6, 8);
+  g.voxel_size = 0.01;
+  g.grid_to_world = Eigen::Translation3d(0.5, 0, 0) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY());
+  std::vector<uint8_t> mask(g.count(), 0);
+  for (int k = 2; k < 6; ++k)
+    for (int j = 1; j < 4; ++j)
+      for (int i = 1; i < 3; ++i) mask[g.index(i, j, k)] = 1;
+  const SolidIndex index = make_solid_index(g, mask);
+  std::vector<int32_t> label(index.size());
+  for (int32_t s = 0; s < index.size(); ++s) label[s] = index.voxel(s).z();
+  const Eigen::Isometry3d world_to_model = g.grid_to_world.inverse();  // back to grid-local
+  const Mesh m = voxel_boundary_mesh(index, world_to_model, &label);
+  const int faces = 2 * (2 * 3 + 3 * 4 + 2 * 4);
+  EXPECT_EQ(m.triangles.size(), size_t(4 * faces));
+  EXPECT_EQ(m.vertex_count(), size_t(3 * 4 * 5 - 1 * 2 * 3 + faces));  // surface lattice + centres
+  // Closed and consistently wound: every directed edge once, its reverse once.
+  std::map<std::pair<int, int>, int> edges;
+  double volume = 0;
+  for (const auto& t : m.triangles) {
+    for (int e = 0; e < 3; ++e) ++edges[{t[e], t[(e + 1) % 3]}];
+    const Eigen::Vector3d a = m.positions[t[0]].cast<double>(), b = m.positions[t[1]].cast<double>(),
+                          c = m.positions[t[2]].cast<double>();
+    volume += a.dot(b.cross(c)) / 6.0;
+  }
+  for (const auto& [e, count] : edges) {
+    EXPECT_EQ(count, 1);
+    EXPECT_EQ(edges.count({e.second, e.first}), 1u);
+  }
+  EXPECT_NEAR(volume, 24e-6, 1e-10);  // positive: outward (CCW from outside)
+  Eigen::AlignedBox3d box;
+  for (const auto& p : m.positions) box.extend(p.cast<double>());
+  EXPECT_LT((box.min() - Eigen::Vector3d(0.01, 0.01, 0.02)).norm(), 1e-6);
+  EXPECT_LT((box.max() - Eigen::Vector3d(0.03, 0.04, 0.06)).norm(), 1e-6);
+  // Each vertex takes the label of a voxel that touches it.
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const Eigen::Vector3i vox = index.voxel(m.solid_voxel[v]);
+    const Eigen::Vector3d centre = g.voxel_center_local(vox.x(), vox.y(), vox.z());
+    EXPECT_LE((m.positions[v].cast<double>() - centre).cwiseAbs().maxCoeff(), 0.005 + 1e-6);
+    EXPECT_EQ(m.bone[v], vox.z());
+  }
 }
 
 TEST(DrawLabelledPoints, DiscAndLabel) {
