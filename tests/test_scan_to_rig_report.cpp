@@ -57,7 +57,7 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
     bone_items += s["name"] == "distance" ? 1 : 0;
   }
   EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "index", "radii",
-                                              "distance", "segment", "mesh"}));
+                                              "distance", "segment", "mesh", "skin", "figures"}));
   EXPECT_EQ(bone_items, 17u);
 
   // Mesh: closed, a few parts at most (the toy, and specks the clean-up keeps).

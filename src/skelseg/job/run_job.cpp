@@ -22,6 +22,10 @@
 #include "skelseg/job/write_outputs.h"
 #include "skelseg/mesh/check_mesh_edges.h"
 #include "skelseg/mesh/register_mesh_stages.h"
+#include "skelseg/io/write_fbx.h"
+#include "skelseg/io/write_gltf.h"
+#include "skelseg/report/register_report_stages.h"
+#include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/pipeline/cache.h"
 #include "skelseg/pipeline/read_pipeline.h"
 #include "skelseg/pipeline/resolve_stage_options.h"
@@ -51,6 +55,9 @@ nlohmann::json read_config(const std::optional<fs::path>& path) {
 // Output kinds that become files; the others are sections of report.json.
 std::string output_file_name(const std::string& kind, const std::string& name) {
   if (kind == "tsdf_vdb") return name + ".tsdf.vdb";
+  if (kind == "glb") return name + ".glb";
+  if (kind == "fbx") return name + ".fbx";
+  if (kind == "html") return "report.html";
   return "";
 }
 
@@ -176,6 +183,7 @@ JobResult run_job(const JobSpec& spec) {
   JobResult job;
   nlohmann::json outputs = nlohmann::json::object();
   nlohmann::json sections = nlohmann::json::object();
+  const ReportFigures* html_figures = nullptr;
   for (const auto& [kind, id] : pipeline.outputs) {
     std::string file = output_file_name(kind, scan.name);
     const ArtifactPtr& artifact = result.outputs.at(id);
@@ -183,7 +191,17 @@ JobResult run_job(const JobSpec& spec) {
       add_report_section(sections, kind, *artifact, result, pipeline);
       continue;
     }
-    if (kind == "tsdf_vdb") write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
+    if (kind == "tsdf_vdb") {
+      write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
+    } else if (kind == "glb" || kind == "fbx") {
+      Rig rig = value_of<Rig>(*artifact);
+      rig.name = scan.name;
+      const std::string path = (out.staging() / file).string();
+      if (kind == "glb") write_gltf(rig, path);
+      else write_fbx(rig, path);
+    } else if (kind == "html") {
+      html_figures = &value_of<ReportFigures>(*artifact);  // written last: it shows the whole report
+    }
     outputs[kind] = file;
     job.outputs[kind] = spec.out / file;
   }
@@ -199,6 +217,7 @@ JobResult run_job(const JobSpec& spec) {
                 {"wall_s", wall}};
   job.report.update(sections);
   out.write_text("report.json", job.report.dump(2) + "\n");
+  if (html_figures) out.write_text("report.html", report_html(job.report, html_figures->sections));
   job.outputs["report"] = spec.out / "report.json";
   out.commit();
   log_info("job_finished", "job finished", {{"out", spec.out.string()}, {"wall_s", wall}});

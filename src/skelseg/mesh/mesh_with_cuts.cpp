@@ -535,7 +535,10 @@ Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std
   for (int32_t s = 0; s < index.size(); ++s) {
     const int32_t b = bone_of_solid[s];
     if (b < -1 || b >= bones) throw InternalError("mesh_with_cuts: bone index out of range");
-    material[size_t(index.dense[s])] = int16_t(b);
+    // A voxel no bone reached is cut off from the toy in the 6-connected sense the
+    // distances use (a speck touching it only along an edge or a corner): it is left out,
+    // as outside, so every vertex has a bone.
+    if (b >= 0) material[size_t(index.dense[s])] = int16_t(b);
   }
 
   // Slabs of cube layers in z, each with its own vertex table; merged by key below so the

@@ -3,7 +3,8 @@
 // own sheets, every part a closed surface.
 //
 // In : the cleaned volume (sdf negative inside, solid mask, grid), the solid index, each
-//      solid voxel's bone (index into SkeletonTree::bones(), -1 = unreached), the bone
+//      solid voxel's bone (index into SkeletonTree::bones(), -1 = unreached: such voxels
+//      are left out of the mesh, as outside, so every vertex has a bone), the bone
 //      graph distances (bone_graph_distances.h) and the cut threshold, world_to_model.
 // Out: Mesh in the model frame (m): positions, bone, solid_voxel, part, triangles (CCW
 //      from outside). Normals and colours are left empty (vertex_normals.h and

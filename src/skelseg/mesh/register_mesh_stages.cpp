@@ -50,7 +50,7 @@ void register_mesh_stages(StageRegistry& registry) {
   registry.add_type<Mesh>();
   Stage s;
   s.name = "mesh_with_cuts";
-  s.version = 1;
+  s.version = 2;  // 2: unreached voxels are left out
   s.options_section = "mesh";
   s.default_options = {{"cut_gap_voxels", MeshWithCutsOptions{}.cut_gap_voxels},
                        {"min_part_voxels", MeshWithCutsOptions{}.min_part_voxels}};

@@ -3,6 +3,8 @@
 #include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
+#include "skelseg/report/register_report_stages.h"
+#include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
@@ -16,6 +18,8 @@ void register_builtin_stages(StageRegistry& registry) {
   register_skeleton_stages(registry);
   register_distance_stages(registry);
   register_mesh_stages(registry);
+  register_skin_stages(registry);
+  register_report_stages(registry);
 }
 
 }  // namespace skelseg

@@ -1,0 +1,234 @@
+#include "skelseg/report/render_report_figures.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "skelseg/core/error.h"
+#include "skelseg/io/load_frame.h"
+#include "skelseg/render/bone_palette.h"
+#include "skelseg/render/draw_labelled_points.h"
+#include "skelseg/render/encode_png.h"
+#include "skelseg/render/render_mesh.h"
+#include "skelseg/render/voxel_boundary_mesh.h"
+#include "skelseg/skin/named_poses.h"
+#include "skelseg/skin/pose_rig.h"
+
+namespace skelseg {
+
+namespace {
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+Eigen::AlignedBox3d box_of(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::AlignedBox3d box;
+  for (const auto& p : points) box.extend(p.cast<double>());
+  return box;
+}
+
+// The voxels of a dense mask drawn over a render of the mesh (x-ray: they show even
+// where the surface hides them), both fitted to the same box.
+cv::Mat xray(const MeshRender& base, const VolumeGrid& grid, const std::vector<uint8_t>& mask,
+             const Eigen::Isometry3d& world_to_model, const std::array<uint8_t, 3>& rgb, const RenderView& view,
+             const RenderOptions& options, size_t* voxels) {
+  const SolidIndex set = make_solid_index(grid, mask);
+  *voxels = size_t(set.size());
+  cv::Mat out = base.image.clone();
+  if (set.size() == 0) return out;
+  const Mesh cubes = voxel_boundary_mesh(set, world_to_model);
+  const std::vector<std::array<uint8_t, 3>> colors(cubes.positions.size(), rgb);
+  const MeshRender layer = render_mesh(cubes.positions, cubes.triangles, colors, {}, view, options);
+  for (int y = 0; y < out.rows; ++y)
+    for (int x = 0; x < out.cols; ++x) {
+      if (!std::isfinite(layer.depth.at<float>(y, x))) continue;
+      const cv::Vec3b a = out.at<cv::Vec3b>(y, x), b = layer.image.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) out.at<cv::Vec3b>(y, x)[c] = uint8_t((a[c] + 3 * b[c]) / 4);
+    }
+  return out;
+}
+
+cv::Mat bone_legend(const SkeletonTree& tree) {
+  const auto bones = tree.bones();
+  const int row = 18;
+  cv::Mat image(std::max(1, int(bones.size())) * row + 8, 260, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (size_t b = 0; b < bones.size(); ++b) {
+    const auto rgb = bone_palette(int(b));
+    const int y = 4 + int(b) * row;
+    cv::rectangle(image, {6, y + 2}, {22, y + row - 4}, cv::Scalar(rgb[2], rgb[1], rgb[0]), cv::FILLED);
+    cv::putText(image, tree.bone_name(bones[b]), {30, y + row - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+  }
+  return image;
+}
+
+}  // namespace
+
+std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, const ReportFigureOptions& options) {
+  std::vector<ReportSection> sections;
+  const Mesh& mesh = in.rig.mesh;
+  RenderOptions render;
+  render.width = render.height = options.image_size;
+  const std::vector<std::array<uint8_t, 3>> by_bone = bone_colors(mesh);
+  render.fit_box = box_of(mesh.positions);
+
+  // 1. The mesh by bone.
+  {
+    ReportSection s;
+    s.title = "Mesh coloured by bone";
+    int parts = 0;
+    for (int32_t p : mesh.part) parts = std::max(parts, p + 1);
+    s.intro = std::to_string(mesh.positions.size()) + " vertices, " + std::to_string(mesh.triangles.size()) +
+              " triangles, " + std::to_string(parts) + " closed part(s); model frame, +Y up.";
+    const std::pair<const char*, RenderView> views[] = {
+        {"front", front_view()}, {"side (from the toy's left)", side_view()}, {"top", top_view()}};
+    for (const auto& [name, view] : views) {
+      const MeshRender r = render_mesh(mesh.positions, mesh.triangles, by_bone, mesh.normals, view, render);
+      s.figures.push_back({name, "", encode_png(r.image)});
+    }
+    s.figures.push_back({"bones", "colour of each bone", encode_png(bone_legend(in.skeleton.tree))});
+    sections.push_back(std::move(s));
+  }
+
+  // 2. Removed and cut voxels, over the mesh in light grey.
+  {
+    ReportSection s;
+    s.title = "Removed and cut voxels";
+    s.intro = "Drawn through the surface (x-ray) over the mesh in grey.";
+    const VolumeGrid& grid = in.clean.grid;
+    if (!(in.tsdf.grid == grid) || !(in.index.grid == grid))
+      throw InternalError("render_report_figures: the volumes' grids differ");
+    const std::vector<std::array<uint8_t, 3>> grey(mesh.positions.size(), {205, 205, 205});
+    std::vector<uint8_t> ground(grid.count(), 0), artefacts(grid.count(), 0), cut(grid.count(), 0);
+    for (int k = 0; k < grid.dims.z(); ++k)
+      for (int j = 0; j < grid.dims.y(); ++j)
+        for (int i = 0; i < grid.dims.x(); ++i) {
+          const size_t v = grid.index(i, j, k);
+          const bool observed = in.tsdf.weight[v] > 0;
+          ground[v] = j < in.clean.ground_layers && observed && in.tsdf.tsdf[v] < 0;
+          artefacts[v] = in.clean.solid[v] && observed && in.tsdf.tsdf[v] >= 0;
+        }
+    for (int32_t id = 0; id < in.index.size(); ++id)
+      if (in.segmentation.cut_mask[size_t(id)] != 0) cut[size_t(in.index.dense[size_t(id)])] = 1;
+    struct Layer {
+      const char* title;
+      const std::vector<uint8_t>* mask;
+      std::array<uint8_t, 3> rgb;
+      RenderView view;
+      const char* what;
+    };
+    const Layer layers[] = {
+        {"ground removed", &ground, {150, 100, 50}, side_view(), "observed surface at or below the ground cut"},
+        {"interior artefacts removed", &artefacts, {200, 0, 200}, front_view(),
+         "seen as free space by some frame, yet unreachable from outside: now solid"},
+        {"cuts", &cut, {230, 20, 20}, front_view(), "solid voxels on either side of a cut (bones 3+ apart)"}};
+    for (const Layer& l : layers) {
+      RenderOptions o = render;
+      o.fit_box = box_of(mesh.positions);
+      if (l.mask == &ground) {  // the floor reaches beyond the toy: fit both
+        const SolidIndex g = make_solid_index(grid, ground);
+        for (int32_t id = 0; id < g.size(); ++id)
+          o.fit_box->extend(in.world_to_model * g.center_world(id));
+      }
+      const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, l.view, o);
+      size_t voxels = 0;
+      const cv::Mat image = xray(base, grid, *l.mask, in.world_to_model, l.rgb, l.view, o, &voxels);
+      s.figures.push_back({l.title, std::to_string(voxels) + " voxels: " + l.what, encode_png(image)});
+    }
+    sections.push_back(std::move(s));
+  }
+
+  // 3. Nodes reprojected on the annotated colour frames.
+  {
+    ReportSection s;
+    s.title = "Nodes on the annotated frames";
+    s.intro = "Rings: the clicks. Dots: the triangulated nodes projected back, with that click's "
+              "reprojection error.";
+    std::map<int, int> clicks_per_frame;
+    for (const NodeAnnotation& n : in.annotations.nodes)
+      for (const Click& c : n.clicks) ++clicks_per_frame[c.frame];
+    std::vector<std::pair<int, int>> frames;  // (-clicks, frame): most clicks first, then lowest frame
+    for (const auto& [f, count] : clicks_per_frame) frames.push_back({-count, f});
+    std::sort(frames.begin(), frames.end());
+    if (frames.empty()) s.intro = "No node was clicked: every node position was given.";
+    for (size_t shown = 0; shown < frames.size() && int(shown) < options.node_frames; ++shown) {
+      const int f = frames[shown].second;
+      cv::Mat rgb;
+      try {
+        rgb = load_color(in.scan, size_t(f));
+      } catch (const std::exception& e) {
+        s.figures.push_back({"frame " + std::to_string(f), std::string("not shown: ") + e.what(), encode_png(cv::Mat(8, 8, CV_8UC3, cv::Scalar(255, 255, 255)))});
+        continue;
+      }
+      if (rgb.empty()) continue;
+      cv::Mat image;
+      cv::cvtColor(rgb, image, cv::COLOR_RGB2BGR);
+      const double scale = std::min(1.0, double(options.frame_width) / image.cols);
+      if (scale < 1.0) cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+      const Eigen::Isometry3d world_to_camera = in.scan.color_camera_to_world(size_t(f)).inverse();
+      std::vector<LabelledPoint> points;
+      for (size_t n = 0; n < in.annotations.nodes.size() && n < in.skeleton.nodes.size(); ++n) {
+        const NodeAnnotation& a = in.annotations.nodes[n];
+        for (size_t c = 0; c < a.clicks.size(); ++c) {
+          if (a.clicks[c].frame != f) continue;
+          const Eigen::Vector2d click = a.clicks[c].pixel * scale;
+          cv::circle(image, cv::Point2d(click.x() - 0.5, click.y() - 0.5), 7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+          cv::circle(image, cv::Point2d(click.x() - 0.5, click.y() - 0.5), 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+          Eigen::Vector2d pixel;
+          if (!in.scan.color_intrinsics.project(world_to_camera * in.skeleton.nodes[n].position, &pixel)) continue;
+          const auto& errors = in.skeleton.nodes[n].reprojection_px;
+          LabelledPoint p;
+          p.pixel = pixel * scale;
+          p.color = bone_palette(int(n));
+          p.radius = 3;
+          p.label = in.skeleton.nodes[n].name + (c < errors.size() ? " " + fixed(errors[c], 1) + " px" : "");
+          points.push_back(p);
+        }
+      }
+      draw_labelled_points(image, points);
+      s.figures.push_back({"frame " + std::to_string(f), std::to_string(-frames[shown].first) + " clicks",
+                           encode_png(image)});
+    }
+    sections.push_back(std::move(s));
+  }
+
+  // 4. The rig in test poses.
+  {
+    ReportSection s;
+    s.title = "Test poses";
+    s.intro = "Linear blend skinning with the exported weights; node sizes shape these deformations.";
+    std::vector<RigPose> poses = {rest_pose(in.rig.joints.size())};
+    poses.front().name = "rest (as scanned)";
+    for (RigPose& p : named_poses(in.rig.joints)) poses.push_back(std::move(p));
+    std::vector<PosedMesh> posed;
+    Eigen::AlignedBox3d box;
+    for (const RigPose& p : poses) {
+      posed.push_back(pose_rig(in.rig, p));
+      box.extend(box_of(posed.back().positions));
+    }
+    RenderOptions o = render;
+    o.fit_box = box;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      MeshRender r = render_mesh(posed[i].positions, mesh.triangles, by_bone, posed[i].normals, front_view(), o);
+      const std::vector<Eigen::Isometry3d> m = joint_skinning_transforms(in.rig.joints, poses[i]);
+      std::vector<LabelledPoint> joints;
+      for (size_t j = 0; j < in.rig.joints.size(); ++j) {
+        LabelledPoint p;
+        p.pixel = r.projection.to_pixel(m[j] * in.rig.joints[j].position);
+        p.color = {20, 20, 20};
+        p.radius = 2.5;
+        joints.push_back(p);
+      }
+      draw_labelled_points(r.image, joints);
+      s.figures.push_back({poses[i].name, "front view", encode_png(r.image)});
+    }
+    sections.push_back(std::move(s));
+  }
+  return sections;
+}
+
+}  // namespace skelseg
