@@ -61,7 +61,7 @@ TEST(BoneSeeds, ShapeOutsideTheSolidFallsBackToTheNearestVoxel) {
   EXPECT_TRUE(bone_seeds(make_solid_index(g, std::vector<uint8_t>(g.count(), 0)), shape).voxels.empty());
 }
 
-TEST(EstimateNodeRadius, SphereAndCylinderRadiiWithinAVoxelAndAHalf) {
+TEST(EstimateNodeRadius, SphereAndCylinderRadiiWithinHalfAVoxel) {
   const double h = 0.002;
   const VolumeGrid g = rotated_grid(48, h);
   auto world = [&](const Eigen::Vector3d& v) {
@@ -71,7 +71,7 @@ TEST(EstimateNodeRadius, SphereAndCylinderRadiiWithinAVoxelAndAHalf) {
     const Eigen::Vector3d c(23.3, 24.1, 22.8);
     const auto mask = ball(g, c, r);
     const double est = estimate_node_radius(g, mask, world(c));
-    EXPECT_NEAR(est / h, r, 1.5) << "sphere of radius " << r << " voxels";
+    EXPECT_NEAR(est / h, r, 0.5) << "sphere of radius " << r << " voxels";
   }
   // A cylinder along a tilted axis; nodes on its axis, away from its ends.
   const Eigen::Vector3d a(5.2, 8.1, 10.4), dir = Eigen::Vector3d(3, 1, 0.5).normalized();
@@ -83,7 +83,7 @@ TEST(EstimateNodeRadius, SphereAndCylinderRadiiWithinAVoxelAndAHalf) {
     });
     for (const double t : {15.0, 22.5}) {
       const double est = estimate_node_radius(g, mask, world(a + t * dir));
-      EXPECT_NEAR(est / h, r, 1.5) << "cylinder of radius " << r << " at t=" << t;
+      EXPECT_NEAR(est / h, r, 0.5) << "cylinder of radius " << r << " at t=" << t;
     }
   }
   // Outside the solid: the minimum radius; nothing non-solid in reach: the search limit.

@@ -44,7 +44,7 @@ double estimate_node_radius(const VolumeGrid& grid, const std::vector<uint8_t>& 
   }
   if (!std::isfinite(best2)) return options.max_search_m;
   const double d = std::sqrt(best2);
-  return std::max(0.5 * h, options.scale * (d - 0.5) * h);
+  return std::max(0.5 * h, options.scale * d * h);
 }
 
 }  // namespace skelseg

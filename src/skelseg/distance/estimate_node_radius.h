@@ -3,15 +3,18 @@
 //
 // In : the grid and its dense solid mask (solid.size() == grid.count(), else
 //      std::invalid_argument), the node position (world, m), options.
-// Out: radius (m) = scale * (d - voxel_size / 2), at least voxel_size / 2, where d is
-//      the distance from the node to the nearest non-solid voxel centre (the grid's
-//      outside counts as non-solid). Why - h/2: a voxel is solid when its centre is
-//      inside, so the true surface lies between the last solid and the first non-solid
-//      centre along any ray; d overestimates the distance to the surface by between 0
-//      and about one voxel, h/2 on average. For a node on a limb's axis this is the
-//      limb's radius (within ~1 voxel), which is what the node sphere should span so
-//      its bone's seeds fill the limb's cross-section. scale (default 1) shrinks the
-//      sphere where the user wants a margin. A node outside the solid gets voxel_size/2.
+// Out: radius (m) = scale * d, at least voxel_size / 2, where d is the distance from
+//      the node to the nearest non-solid voxel centre (the grid's outside counts as
+//      non-solid). No half-voxel correction: along one ray the first non-solid centre
+//      lies 0 to 1 voxel beyond the surface, but d is the minimum over every centre
+//      around the node, and around a curved part (a limb, a head) some centre always
+//      sits just outside the surface. Measured on the synthetic toys (128^3 over
+//      0.25 m): d is within 0.1 voxel of the true limb, head and chest radii; d - h/2
+//      was half a voxel short everywhere, which thinned every seed and cost 9 points of
+//      quadruped surface label accuracy (test_segment_truth). For a node on a limb's
+//      axis this is the limb's radius, which is what the node sphere should span so its
+//      bone's seeds fill the limb's cross-section. scale (default 1) shrinks the sphere
+//      where the user wants a margin. A node outside the solid gets voxel_size/2.
 //      When nothing non-solid lies within max_search_m, the radius is max_search_m.
 #pragma once
 

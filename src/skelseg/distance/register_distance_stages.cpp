@@ -127,7 +127,7 @@ void register_distance_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "estimate_node_radii";
-    s.version = 1;
+    s.version = 2;  // 2: no half-voxel correction in the estimate
     s.options_section = "skeleton";
     s.default_options = {{"radius_scale", NodeRadiusOptions{}.scale}};
     s.inputs = {{"clean", artifact_type<CleanVolume>()}, {"skeleton", artifact_type<Skeleton3d>()}};

@@ -2,7 +2,7 @@
 // one distance field per bone (fan-out), and the voxel assignment with its cuts.
 //
 // index_solid (version 1)            In : clean. Out: solid_index (SolidIndex).
-// estimate_node_radii (version 1, options section "skeleton": radius_scale 1.0)
+// estimate_node_radii (version 2, options section "skeleton": radius_scale 1.0)
 //   In : clean, skeleton. Out: skeleton, every node with a radius: the given one, or
 //   estimate_node_radius.h's from the solid (radius_estimated = true).
 //   Counts: estimated.

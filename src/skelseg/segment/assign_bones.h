@@ -16,6 +16,19 @@
 //   not for each thin bone leaving it (tail, hip, shoulder, nose), which the full hull
 //   would hand the whole sphere. Measured on the synthetic toys (test_segment_truth):
 //   quadruped label accuracy 0.695 -> 0.964, humanoid 0.872 -> 0.868.
+// Known limits (humanoid, seed 7, shell = surface voxels: 0.8975; the issue wants 0.97):
+//   most shell errors are ties inside shared node spheres, where the truth boundary is
+//   the crossing of two overlapping primitives' surfaces that no node sphere encodes:
+//   the chest's back just above the spine node goes to pelvis->spine (the capped chest
+//   is a 0.026 m cylinder, the spine sphere 0.032 m), its top below the head sphere to
+//   neck->head, the thigh tops inside the (oversized, 0.035 m) pelvis sphere to
+//   pelvis->spine. Tried and rejected (shell accuracy humanoid / quadruped, given radii):
+//   nearest segment among the containing capped shapes 0.884 / 0.958; relative depth
+//   (distance to segment / full-hull radius) 0.869 / 0.865, the same with capped radii
+//   0.911 / 0.966 (all voxels: quadruped 0.964 -> 0.915); full hull 0.867 / 0.721;
+//   linear radius profile of the capped shape 0.906 / 0.970; node radii capped at the
+//   inscribed sphere (estimate_node_radius) 0.844 / 0.944. The rule is knife-edge: a
+//   1 mm smaller child radius at a knee hands the whole knee sphere to the thigh.
 #pragma once
 
 #include <cstdint>
