@@ -38,6 +38,11 @@ class ScanToRigReport : public ::testing::Test {
   }
   static ScratchDir* dir_;
   static SynthResult* synth_;
+  static const Truth& synth_truth() {
+    static const Truth truth = read_truth(synth_->truth);
+    return truth;
+  }
+  static Eigen::Isometry3d truth_model_to_world() { return synth_truth().world_to_model.inverse(); }
 };
 ScratchDir* ScanToRigReport::dir_ = nullptr;
 SynthResult* ScanToRigReport::synth_ = nullptr;
@@ -66,6 +71,8 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
             0.001 * report["cleanup"]["solid_voxels"].get<double>());
   ASSERT_EQ(report["segmentation"]["voxels_per_bone"].size(), 17u);
   for (const auto& n : report["segmentation"]["voxels_per_bone"]) EXPECT_GT(n.get<int64_t>(), 0);
+  // Every bone's shape holds solid voxels: no seed warnings.
+  EXPECT_EQ(report["segmentation"]["warnings"], nlohmann::json::array());
 
   // Ground: the fitted plane is the true one.
   Eigen::Vector4d plane(report["ground"]["plane_world"][0], report["ground"]["plane_world"][1],
@@ -104,6 +111,41 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
   EXPECT_LT(c["solid_voxels"].get<double>(), 300000);
   EXPECT_GT(c["voxels_removed_as_ground"].get<double>(), 0);
   EXPECT_GT(c["bottom_cap_voxels"].get<double>(), 0);
+}
+
+TEST_F(ScanToRigReport, BoneOffTheToyIsSeededAtTheNearestVoxelWithAWarning) {
+  // The left wrist and hand moved 5 cm in front of the toy (model +z, the way the paws
+  // face) with 4 mm spheres: the bone l_wrist->l_hand holds no solid voxel; every other
+  // bone still does (l_elbow->l_wrist keeps the elbow's sphere).
+  nlohmann::json ann = nlohmann::json::parse(read_text(synth_->annotations));
+  const Eigen::Isometry3d m2w = truth_model_to_world();
+  for (const char* name : {"l_wrist", "l_hand"}) {
+    const int i = synth_truth().model.tree.index_of(name);
+    const Eigen::Vector3d p = m2w * (synth_truth().world_to_model * synth_truth().nodes_world[i] +
+                                     Eigen::Vector3d(0, 0, 0.05));
+    ann["skeleton"]["nodes"][name]["position"] = {p.x(), p.y(), p.z()};
+    ann["skeleton"]["nodes"][name]["radius"] = 0.004;
+  }
+  fs::path moved = dir_->path() / "moved_hand.json";
+  write_text(moved, ann.dump(1));
+  fs::path out = dir_->path() / "out-moved";
+  auto r = run_skelseg({"run", "--scan", synth_->scan_dir.string(), "--annotations", moved.string(), "--out",
+                        out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("l_wrist->l_hand"), std::string::npos) << "the log warns: " << r.output;
+  nlohmann::json report = nlohmann::json::parse(read_text(out / "report.json"));
+  const auto& warnings = report["segmentation"]["warnings"];
+  ASSERT_EQ(warnings.size(), 1u) << warnings.dump();
+  EXPECT_EQ(warnings[0]["bone"], "l_wrist->l_hand");
+  EXPECT_NE(warnings[0]["message"].get<std::string>().find("nearest"), std::string::npos);
+  // Seeded at one voxel, so the bone still owns some voxels and nothing is unreachable
+  // that was reachable before.
+  for (const auto& s : report["stages"])
+    if (s["name"] == "distance" && s["item"] == "l_wrist->l_hand") {
+      EXPECT_EQ(s["counts"]["fallback"], 1);
+      EXPECT_EQ(s["counts"]["seeds"], 1);
+    }
+  EXPECT_GT(report["segmentation"]["voxels_per_bone"][6].get<int64_t>(), 0);  // bone 6: l_wrist->l_hand
 }
 
 TEST_F(ScanToRigReport, NodeOutsideTheVolumeIsNamed) {

@@ -5,6 +5,7 @@
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
+#include "skelseg/core/log.h"
 #include "skelseg/distance/bone_seeds.h"
 #include "skelseg/distance/estimate_node_radius.h"
 #include "skelseg/distance/fast_marching.h"
@@ -85,7 +86,8 @@ BoneField ArtifactTraits<BoneField>::deserialize(const std::string& bytes) {
 std::string ArtifactTraits<Segmentation>::serialize(const Segmentation& s) {
   ByteWriter w("SKSEGM01");
   w.json({{"unreachable", s.unreachable}, {"adjacent_pairs", s.adjacent_pairs}, {"cut_pairs", s.cut_pairs},
-          {"voxels", s.bone.size()}, {"voxels_per_bone", s.voxels_per_bone}});
+          {"voxels", s.bone.size()}, {"voxels_per_bone", s.voxels_per_bone},
+          {"fallback_bones", s.fallback_bones}});
   w.array(s.bone);
   w.array(s.cut_mask);
   return w.take();
@@ -99,6 +101,7 @@ Segmentation ArtifactTraits<Segmentation>::deserialize(const std::string& bytes)
   s.adjacent_pairs = h.at("adjacent_pairs").get<int64_t>();
   s.cut_pairs = h.at("cut_pairs").get<int64_t>();
   s.voxels_per_bone = h.at("voxels_per_bone").get<std::vector<int64_t>>();
+  s.fallback_bones = h.at("fallback_bones").get<std::vector<std::string>>();
   const size_t n = h.at("voxels").get<size_t>();
   s.bone = r.array<int32_t>(n);
   s.cut_mask = r.array<uint8_t>(n);
@@ -182,7 +185,7 @@ void register_distance_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "assign_and_cut";
-    s.version = 1;
+    s.version = 2;  // 2: fallback_bones
     s.options_section = "segment";
     s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
@@ -198,9 +201,17 @@ void register_distance_stages(StageRegistry& registry) {
       BoneList list = bone_list(skeleton);
       std::vector<std::vector<float>> distances;
       std::vector<BoneShape> shapes;
+      std::vector<std::string> fallback_bones;
       for (size_t b = 0; b < list.names.size(); ++b) {
-        distances.push_back(fields.value<BoneField>(list.names[b]).distance);
+        const BoneField& field = fields.value<BoneField>(list.names[b]);
+        distances.push_back(field.distance);
         shapes.push_back(shape_of(skeleton, list.bones[b]));
+        if (field.fallback) {
+          fallback_bones.push_back(list.names[b]);
+          log_warn("bone_seed_fallback",
+                   "bone " + list.names[b] + ": its shape holds no solid voxel; seeded at the solid voxel nearest its segment",
+                   {{"bone", list.names[b]}});
+        }
       }
       BoneAssignment assignment = assign_bones(distances, &index, &shapes);
       CutEdges cuts = cut_edges(index, assignment.bone, bone_graph_distances(skeleton.tree), cut_options);
@@ -211,9 +222,11 @@ void register_distance_stages(StageRegistry& registry) {
       seg.unreachable = assignment.unreachable;
       seg.adjacent_pairs = cuts.adjacent_pairs;
       seg.cut_pairs = cuts.cut_pairs;
+      seg.fallback_bones = std::move(fallback_bones);
       nlohmann::json counts = {{"unreachable", seg.unreachable},
                                {"adjacent_pairs", seg.adjacent_pairs},
-                               {"cut_pairs", seg.cut_pairs}};
+                               {"cut_pairs", seg.cut_pairs},
+                               {"fallback_bones", seg.fallback_bones.size()}};
       return StageResult{make_artifact(std::move(seg)), counts};
     };
     registry.add(std::move(s));

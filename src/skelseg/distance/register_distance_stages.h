@@ -11,9 +11,10 @@
 //   inside the bone's shape (bone_seeds.h), first-order fast marching over the solid.
 //   Out per bone: bone_field. Its cache key covers only the bone's two nodes.
 //   Counts: seeds, reached, fallback (1 when the shape held no solid voxel).
-// assign_and_cut (version 1, options section "segment": cut_threshold 3)
+// assign_and_cut (version 2, options section "segment": cut_threshold 3)
 //   In : index, skeleton, distance (the bone fields). Out: segmentation (bone per solid
-//   voxel, cut mask). Counts: unreachable, adjacent_pairs, cut_pairs.
+//   voxel, cut mask, the bones seeded by the fallback). Counts: unreachable,
+//   adjacent_pairs, cut_pairs, fallback_bones. Logs a warning per fallback bone.
 #pragma once
 
 #include <cstdint>
@@ -42,6 +43,9 @@ struct Segmentation {
   int64_t unreachable = 0;
   int64_t adjacent_pairs = 0;
   int64_t cut_pairs = 0;
+  // Bones whose shape held no solid voxel, seeded at the solid voxel nearest their
+  // segment (BoneField::fallback): the report warns about each (a node off the toy).
+  std::vector<std::string> fallback_bones;
 };
 
 template <>

@@ -76,10 +76,16 @@ void add_report_section(nlohmann::json& report, const std::string& kind, const A
                          {"ground_cut_height_m", c.cut_height}};
   } else if (kind == "segmentation") {
     const Segmentation& g = value_of<Segmentation>(artifact);
+    nlohmann::json warnings = nlohmann::json::array();
+    for (const std::string& bone : g.fallback_bones)
+      warnings.push_back({{"bone", bone},
+                          {"message", "the bone's shape holds no solid voxel (a node off the toy, or a "
+                                      "radius too small); seeded at the solid voxel nearest its segment"}});
     report["segmentation"] = {{"voxels_per_bone", g.voxels_per_bone},
                               {"unreachable_voxels", g.unreachable},
                               {"adjacent_pairs", g.adjacent_pairs},
-                              {"cut_pairs", g.cut_pairs}};
+                              {"cut_pairs", g.cut_pairs},
+                              {"warnings", warnings}};
   } else if (kind == "skeleton") {
     const Skeleton3d& s = value_of<Skeleton3d>(artifact);
     std::optional<Eigen::Isometry3d> w2m;
