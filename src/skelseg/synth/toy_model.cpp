@@ -72,17 +72,17 @@ double solve_increasing(F f, double lo, double hi, double target, const char* wh
   return 0.5 * (lo + hi);
 }
 
-void build_humanoid(ToyModel* m, SynthRng& rng) {
+void build_humanoid(ToyModel* m, SynthRng& rng, double G) {
   ToyBuilder t(m);
   const double S = 0.88 * rng.jitter(0.03);  // overall scale
   auto P = [S](double x, double y, double z) { return V3(S * x, S * y, S * z); };
   const double sink = 0.002;  // the feet sink into the slab a little, as a plush does
 
   // Legs: parallel capsules whose surfaces overlap by kContactOverlap.
-  const double rl = S * 0.019 * rng.jitter(0.06);
+  const double rl = G * S * 0.019 * rng.jitter(0.06);
   const double hx = rl - 0.5 * kContactOverlap;
   const double rh = 1.15 * rl;
-  t.node("pelvis", P(0, 0.072, 0), S * 0.04);
+  t.node("pelvis", P(0, 0.072, 0), G * S * 0.04);
   for (int side : {+1, -1}) {
     const std::string s = side > 0 ? "l_" : "r_";
     t.node(s + "hip", V3(side * hx, S * 0.07, 0), rh);
@@ -94,26 +94,26 @@ void build_humanoid(ToyModel* m, SynthRng& rng) {
   }
 
   // Torso: a round belly, the chest above it, a big head with ears and muzzle.
-  const double rb = S * 0.045 * rng.jitter(0.05);
+  const double rb = G * S * 0.045 * rng.jitter(0.05);
   const V3 belly_c = P(0, 0.092, 0.004);
-  t.node("spine", P(0, 0.108, 0), S * 0.037);
-  t.node("neck", P(0, 0.145, 0), S * 0.03);
-  const double rhead = S * 0.043 * rng.jitter(0.06);
+  t.node("spine", P(0, 0.108, 0), G * S * 0.037);
+  t.node("neck", P(0, 0.145, 0), G * S * 0.03);
+  const double rhead = G * S * 0.043 * rng.jitter(0.06);
   t.node("head", V3(0, S * 0.145 + 0.86 * rhead, S * 0.002), rhead);
   t.sphere("belly", "spine", belly_c, rb);
-  t.cone("chest", "neck", t.at("spine"), S * 0.037, t.at("neck"), S * 0.03);
+  t.cone("chest", "neck", t.at("spine"), G * S * 0.037, t.at("neck"), G * S * 0.03);
   const V3 head = t.at("head");
   t.sphere("head", "head", head, rhead);
-  const double rear = S * 0.014 * rng.jitter(0.1);
+  const double rear = G * S * 0.014 * rng.jitter(0.1);
   for (int side : {+1, -1}) {
     t.sphere(side > 0 ? "l_ear" : "r_ear", "head",
              head + rhead * V3(side * 0.7, 0.72, -0.1), rear);
   }
-  t.sphere("muzzle", "head", head + rhead * V3(0, -0.23, 0.84), S * 0.019);
+  t.sphere("muzzle", "head", head + rhead * V3(0, -0.23, 0.84), G * S * 0.019);
 
   // Arms hang forward and the paws press on the belly.
-  const double rsh = S * 0.017, rua = S * 0.014, rfa = S * 0.013, rwr = S * 0.012;
-  const double rp = S * 0.015 * rng.jitter(0.06);
+  const double rsh = G * S * 0.017, rua = G * S * 0.014, rfa = G * S * 0.013, rwr = G * S * 0.012;
+  const double rp = G * S * 0.015 * rng.jitter(0.06);
   const double az = (38.0 + 4.0 * (2 * rng.uniform() - 1)) * kPi / 180.0;
   const double el = -10.0 * kPi / 180.0;
   for (int side : {+1, -1}) {
@@ -221,13 +221,18 @@ SkeletonTree toy_skeleton(const std::string& kind) {
                    "expected \"humanoid\" or \"quadruped\", got \"" + kind + "\"");
 }
 
-ToyModel make_toy_model(const std::string& kind, uint64_t seed) {
+ToyModel make_toy_model(const std::string& kind, uint64_t seed, double girth) {
   ToyModel m;
   m.kind = kind;
   m.tree = toy_skeleton(kind);
   SynthRng rng(stream_key(seed, {0x70790001}));
-  if (kind == "humanoid") build_humanoid(&m, rng);
-  else build_quadruped(&m, rng);
+  if (!(girth > 0.5 && girth <= 2.0)) throw InternalError("synth: girth must lie in (0.5, 2]");
+  if (kind == "humanoid") {
+    build_humanoid(&m, rng, girth);
+  } else {
+    if (girth != 1.0) throw InternalError("synth: girth is implemented for the humanoid only");
+    build_quadruped(&m, rng);
+  }
   return m;
 }
 

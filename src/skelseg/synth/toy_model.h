@@ -38,7 +38,12 @@ struct ToyModel {
 // The humanoid or quadruped template tree; anything else is an InputError.
 SkeletonTree toy_skeleton(const std::string& kind);
 
-ToyModel make_toy_model(const std::string& kind, uint64_t seed);
+// girth (humanoid only; default 1 = the standard toy, bit for bit) multiplies every
+// radius (limbs, belly, head, node spheres) at the same joint positions; contacts are
+// re-solved from the new radii, so the paws still press on the belly and the legs still
+// touch. A chubby bear for the benchmark's large case (1.55: about 265k solid voxels at
+// 128^3 over a 0.25 m cube, the paper's Bear_white2 size; 1: 86.5k). Outside (0.5, 2], or != 1 for the quadruped: InternalError.
+ToyModel make_toy_model(const std::string& kind, uint64_t seed, double girth = 1.0);
 
 // Signed distance (m) to the toy (union of primitives, slab excluded), model frame.
 // Exact outside the toy; inside, never deeper than the truth. `nearest` receives
