@@ -6,7 +6,11 @@
 // With an output folder it also writes solid.u8 (dense mask, x fastest), seeds.u8 (the
 // timed bone's seeds, dense) and fmm.f32 (its distance, dense, +inf outside) for
 // bench/skfmm_peer.py.
-// Usage: bench_fast_marching [resolution=128] [threads=2] [repeats=3] [out_dir]
+// girth > 1 makes the humanoid chubby (toy_model.h) and cube is the grid's side (m): the
+// paper's Bear_white2 size (about 265k solid voxels, 17 bones at 128^3) is girth 1.55 over
+// the 0.25 m cube.
+// Usage: bench_fast_marching [resolution=128] [threads=2] [repeats=3] [out_dir|-] [girth=1]
+//        [cube=0.25]
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 
@@ -44,18 +48,32 @@ int main(int argc, char** argv) {
   const int res = argc > 1 ? std::atoi(argv[1]) : 128;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const int repeats = argc > 3 ? std::atoi(argv[3]) : 3;
-  const std::string out_dir = argc > 4 ? argv[4] : "";
+  const std::string out_dir = argc > 4 && std::string(argv[4]) != "-" ? argv[4] : "";
+  const double girth = argc > 5 ? std::atof(argv[5]) : 1.0;
+  const double cube = argc > 6 ? std::atof(argv[6]) : 0.25;
 
-  const ToyModel model = make_toy_model("humanoid", 7);
+  const ToyModel model = make_toy_model("humanoid", 7, girth);
   VolumeGrid grid;
   grid.dims = Eigen::Vector3i(res, res, res);
-  grid.voxel_size = 0.25 / res;
-  grid.grid_to_world = Eigen::Translation3d(-0.125, 0.0, -0.125);
+  grid.voxel_size = cube / res;
+  grid.grid_to_world = Eigen::Translation3d(-cube / 2, 0.0, -cube / 2);
   std::vector<uint8_t> solid(grid.count(), 0);
   for (int k = 0; k < res; ++k)
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i)
         solid[grid.index(i, j, k)] = toy_sdf(model, grid.voxel_center_world(i, j, k)) < 0;
+
+  // Solid voxels on the grid's sides or top: the toy must fit (its feet stand on y = 0).
+  int64_t clipped = 0;
+  for (int k = 0; k < res; ++k)
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i)
+        clipped += solid[grid.index(i, j, k)] &&
+                   (i == 0 || k == 0 || i == res - 1 || k == res - 1 || j == res - 1);
+  if (clipped > 0) {
+    std::fprintf(stderr, "the toy does not fit the grid: %lld solid voxels on its sides\n", (long long)clipped);
+    return 2;
+  }
 
   auto t0 = std::chrono::steady_clock::now();
   const SolidIndex index = make_solid_index(grid, solid);
@@ -81,6 +99,8 @@ int main(int argc, char** argv) {
   int64_t reached = 0;
   for (float d : field) reached += d < std::numeric_limits<float>::infinity();
 
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);  // peak so far: grid, index, one field and its scratch
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   double best_all = std::numeric_limits<double>::infinity(), best_assign = best_all,
          best_cut = best_all;
@@ -110,14 +130,17 @@ int main(int argc, char** argv) {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf(
-      "{\"tool\": \"skelseg\", \"resolution\": %d, \"voxel_size\": %.9g, \"solid_voxels\": %d, "
+      "{\"tool\": \"skelseg\", \"resolution\": %d, \"girth\": %.3g, \"voxel_size\": %.9g, \"solid_voxels\": %d, "
       "\"bones\": %zu, \"index_ms\": %.2f, \"seeds_ms\": %.2f, \"one_bone_ms_1thread\": %.2f, "
       "\"one_bone_reached\": %lld, \"voxels_per_s_1thread\": %.4g, \"threads\": %d, "
       "\"all_fields_ms\": %.2f, \"assign_ms\": %.2f, \"cut_ms\": %.2f, \"cut_pairs\": %lld, "
-      "\"fields_mb\": %.2f, \"peak_rss_mb\": %.1f}\n",
-      res, grid.voxel_size, index.size(), bones.size(), index_s * 1e3, seeds_s * 1e3,
+      "\"segment_ms\": %.2f, \"fields_mb\": %.2f, \"peak_rss_before_fields_mb\": %.1f, "
+      "\"peak_rss_mb\": %.1f}\n",
+      res, girth, grid.voxel_size, index.size(), bones.size(), index_s * 1e3, seeds_s * 1e3,
       best_one * 1e3, (long long)reached, reached / best_one, threads, best_all * 1e3,
       best_assign * 1e3, best_cut * 1e3, (long long)cut_pairs,
-      double(index.size()) * bones.size() * sizeof(float) / 1048576.0, usage.ru_maxrss / 1024.0);
+      (seeds_s + best_all + best_assign + best_cut) * 1e3,
+      double(index.size()) * bones.size() * sizeof(float) / 1048576.0, before.ru_maxrss / 1024.0,
+      usage.ru_maxrss / 1024.0);
   return 0;
 }

@@ -7,6 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
+totals=()
 [ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -43,22 +44,32 @@ PY
       "$build/bench_clean_volume" --repeat 5 --threads 1
       ;;
     distance)
-      for res in 128 256; do
-        mkdir -p "$work/fmm$res"
-        mine=$("$build/bench_fast_marching" $res 2 3 "$work/fmm$res")
+      # The standard humanoid (86.5k solid voxels at 128^3, the paper's Bear_blue size) and a
+      # chubby one (girth 1.55: 266k at 128^3, the paper's Bear_white2 size) at 128^3 and 256^3.
+      summaries=()
+      for case in "1.0 128" "1.55 128" "1.55 256"; do
+        read -r girth res <<<"$case"
+        dir="$work/fmm-$girth-$res"
+        mkdir -p "$dir"
+        mine=$("$build/bench_fast_marching" $res 2 3 "$dir" $girth 0.25)
         voxel=$(/usr/bin/python3 -c "print(0.25 / $res)")
-        peer=$(/usr/bin/python3 bench/skfmm_peer.py "$work/fmm$res" $res "$voxel" 2)
+        peer=$(/usr/bin/python3 bench/skfmm_peer.py "$dir" $res "$voxel" 2)
         echo "$mine"; echo "$peer"
-        /usr/bin/python3 - "$mine" "$peer" <<'PY'
+        summaries+=("$(/usr/bin/python3 - "$mine" "$peer" <<'PY'
 import json, sys
 m, p = (json.loads(a) for a in sys.argv[1:])
-print(f"fast marching {m['resolution']}^3, {m['solid_voxels']} solid voxels: skelseg "
+print(f"fast marching {m['resolution']}^3, girth {m['girth']}, {m['solid_voxels']} solid voxels: skelseg "
       f"{m['voxels_per_s_1thread'] / 1e6:.2f} M voxels/s per core, scikit-fmm {p['voxels_per_s'] / 1e6:.2f}: "
-      f"{m['voxels_per_s_1thread'] / p['voxels_per_s']:.1f}x; all {m['bones']} fields {m['all_fields_ms']:.0f} ms "
-      f"({m['threads']} threads), assignment {m['assign_ms']:.1f} ms, cuts {m['cut_ms']:.1f} ms, "
-      f"fields {m['fields_mb']:.1f} MB")
+      f"{m['voxels_per_s_1thread'] / p['voxels_per_s']:.1f}x; seeds {m['seeds_ms']:.0f} ms, all {m['bones']} "
+      f"fields {m['all_fields_ms']:.0f} ms ({m['threads']} threads), assignment {m['assign_ms']:.1f} ms, "
+      f"cuts {m['cut_ms']:.1f} ms, total {m['segment_ms']:.0f} ms; fields {m['fields_mb']:.1f} MB, "
+      f"peak RSS {m['peak_rss_before_fields_mb']:.0f} MB before the fields, {m['peak_rss_mb']:.0f} MB after")
 PY
+)")
+        [ "$girth" = 1.55 ] && totals+=("$(echo "$mine" | /usr/bin/python3 -c 'import json,sys; print(json.load(sys.stdin)["segment_ms"])')")
       done
+      printf '%s\n' "${summaries[@]}"
+      /usr/bin/python3 -c "import sys; a, b = map(float, sys.argv[1:]); print(f'girth 1.55: 256^3 / 128^3 segmentation time {b / a:.2f}x')" "${totals[@]}"
       ;;
     *) echo "unknown benchmark case: $c" >&2; exit 2 ;;
   esac
