@@ -9,6 +9,10 @@
 //   - mean distance to the truth surface within 1 voxel;
 //   - label accuracy (vertex bone = label of the nearest truth surface sample), printed
 //     and held to a floor.
+// Diagnosis knobs (environment): SKELSEG_SEED=N (toy seed, default 3), SKELSEG_EXACT=1
+// (no depth or click noise), SKELSEG_VOXELS=1 (print the segmentation's own accuracy on
+// all and shell voxels, and the vertices' against the truth at their own voxel),
+// SKELSEG_CONTACTS=1 (print every far-bone pair of vertices within a voxel).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,6 +30,7 @@
 #include "skelseg/io/read_scan.h"
 #include "skelseg/job/builtin_pipelines.h"
 #include "skelseg/mesh/check_mesh_edges.h"
+#include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/pipeline/read_pipeline.h"
 #include "skelseg/pipeline/run_pipeline.h"
@@ -64,6 +69,34 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
   run.world_to_model = value_of<ModelFrame>(*result.outputs.at("frame")).world_to_model;
   run.tree = annotations.tree;
   run.truth = read_truth(s.truth);
+  if (std::getenv("SKELSEG_VOXELS")) {  // diagnosis: the segmentation's own accuracy
+    const SolidIndex& index = value_of<SolidIndex>(*result.outputs.at("index"));
+    const Segmentation& seg = value_of<Segmentation>(*result.outputs.at("segment"));
+    const auto bones = run.tree.bones();
+    std::vector<int> label_of_bone(bones.size(), -1);
+    for (size_t b = 0; b < bones.size(); ++b)
+      for (size_t t = 0; t < run.truth.bone_names.size(); ++t)
+        if (run.truth.bone_names[t] == run.tree.bone_name(bones[b])) label_of_bone[b] = int(t);
+    int64_t all = 0, ok = 0, shell = 0, shell_ok = 0;
+    for (int32_t v = 0; v < index.size(); ++v) {
+      const int truth = run.truth.label_at(index.center_world(v));
+      const bool good = seg.bone[size_t(v)] >= 0 && label_of_bone[size_t(seg.bone[size_t(v)])] == truth;
+      ++all, ok += good;
+      bool on_shell = false;
+      for (int32_t n : index.neighbours[size_t(v)]) on_shell |= n < 0;
+      if (on_shell) ++shell, shell_ok += good;
+    }
+    std::printf("voxels: all %.2f%%, shell %.2f%%\n", 100.0 * ok / all, 100.0 * shell_ok / shell);
+    const Mesh& mesh = value_of<Mesh>(*result.outputs.at("mesh"));
+    int64_t same = 0, voxel_truth = 0;
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+      const int32_t sv = mesh.solid_voxel[v];
+      same += seg.bone[size_t(sv)] == mesh.bone[v];
+      voxel_truth += label_of_bone[size_t(mesh.bone[v])] == run.truth.label_at(index.center_world(sv));
+    }
+    std::printf("vertices: bone = own voxel's %.2f%%, = truth at own voxel %.2f%%\n", 100.0 * same / mesh.positions.size(),
+                100.0 * voxel_truth / mesh.positions.size());
+  }
   return run;
 }
 
@@ -117,7 +150,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   const Eigen::Isometry3d model_to_world = run.world_to_model.inverse();
   const NearestSample nearest(run.truth);
   const double voxel = 0.25 / 128;
-  int64_t correct = 0;
+  int64_t correct = 0, correct_primitive = 0;
   double distance = 0;
   std::map<std::string, int> wrong;
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
@@ -126,6 +159,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
     const int s = nearest(w);
     const int label = s < 0 ? -1 : run.truth.surface_labels[size_t(s)];
     const int mine = mesh.bone[v] < 0 ? -2 : truth_label_of_bone[size_t(mesh.bone[v])];
+    correct_primitive += mine == run.truth.label_at(w);
     if (mine == label) {
       ++correct;
     } else if (label >= 0) {
@@ -135,9 +169,10 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   }
   const double accuracy = double(correct) / double(mesh.positions.size());
   const double mean_distance = distance / double(mesh.positions.size());
-  std::printf("%s: %zu vertices, %zu triangles, label accuracy %.2f%%, mean |distance| %.3f voxel\n",
+  std::printf("%s: %zu vertices, %zu triangles, label accuracy %.2f%% (by nearest primitive %.2f%%), "
+              "mean |distance| %.3f voxel\n",
               run.truth.toy.c_str(), mesh.positions.size(), mesh.triangles.size(), 100 * accuracy,
-              mean_distance / voxel);
+              100.0 * double(correct_primitive) / double(mesh.positions.size()), mean_distance / voxel);
   std::vector<std::pair<int, std::string>> worst;
   for (const auto& [what, n] : wrong) worst.push_back({n, what});
   std::sort(worst.rbegin(), worst.rend());
@@ -220,10 +255,11 @@ constexpr double kQuadrupedFloor = 0.77;
 SynthOptions scan_options(const std::string& toy, double tilt) {
   SynthOptions o;
   o.toy = toy;
-  o.seed = 3;
+  o.seed = std::getenv("SKELSEG_SEED") ? std::atoi(std::getenv("SKELSEG_SEED")) : 3;
   o.cameras = 24;
   o.rings = 2;
   o.tilt_deg = tilt;
+  if (std::getenv("SKELSEG_EXACT")) { o.click_noise_px = 0; o.noise = false; }
   return o;
 }
 
