@@ -97,7 +97,11 @@ def check(path, expect):
     if len(rest) != len(expected):
         raise CheckFailed(f"{len(rest)} vertices imported, expected {len(expected)}")
 
-    # 3. Upright at true size: match every vertex by position.
+    # 3. Upright at true size: match every vertex by position. Both importers keep the
+    # file's vertex order; when they do, vertex i must sit at expected i (this also covers
+    # meshes with coincident vertices, e.g. the two sheets of a cut with no gap).
+    in_order = all((rest[i] - mathutils.Vector(p)).length <= float(expect.get("tolerance_m", 1e-4))
+                   for i, p in enumerate(expected))
     tree = mathutils.kdtree.KDTree(len(rest))
     for i, p in enumerate(rest):
         tree.insert(p, i)
@@ -112,7 +116,9 @@ def check(path, expect):
                               f"(expected at {tuple(round(c, 5) for c in p)} in Blender's frame); "
                               "wrong axes or scale?")
         match.append(j)
-    if len(set(match)) != len(match):
+    if in_order:
+        match = list(range(len(expected)))
+    elif len(set(match)) != len(match):
         raise CheckFailed("two expected vertices matched one imported vertex")
     for axis in range(3):
         lo_have = min(p[axis] for p in rest)
