@@ -65,6 +65,18 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
                                               "distance", "segment", "mesh", "skin", "figures"}));
   EXPECT_EQ(bone_items, 17u);
 
+  // The rig files and the page, named in the report and present (judged in
+  // test_rig_truth.cpp and test_report_html.cpp).
+  const std::string name = report["name"].get<std::string>();
+  EXPECT_EQ(report["outputs"]["glb"], name + ".glb");
+  EXPECT_EQ(report["outputs"]["fbx"], name + ".fbx");
+  EXPECT_EQ(report["outputs"]["html"], "report.html");
+  for (const std::string& file : {name + ".glb", name + ".fbx", std::string("report.html")})
+    EXPECT_GT(fs::file_size(out / file), 1000u) << file;
+  const std::string html = read_text(out / "report.html");
+  EXPECT_NE(html.find("Test poses"), std::string::npos);
+  EXPECT_NE(html.find("Nodes on the annotated frames"), std::string::npos);
+
   // Mesh: closed, a few parts at most (the toy, and specks the clean-up keeps).
   EXPECT_TRUE(report["mesh"]["watertight"].get<bool>()) << report["mesh"];
   EXPECT_EQ(report["mesh"]["open_edges"].get<int64_t>(), 0);
