@@ -165,29 +165,54 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
         continue;
       }
       if (rgb.empty()) continue;
-      cv::Mat image;
-      cv::cvtColor(rgb, image, cv::COLOR_RGB2BGR);
-      const double scale = std::min(1.0, double(options.frame_width) / image.cols);
-      if (scale < 1.0) cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+      cv::Mat full;
+      cv::cvtColor(rgb, full, cv::COLOR_RGB2BGR);
+      // Clicks and reprojected nodes in the frame's pixels first, to crop the picture to
+      // them (the toy fills a small part of a frame: uncropped, the labels pile up).
       const Eigen::Isometry3d world_to_camera = in.scan.color_camera_to_world(size_t(f)).inverse();
-      std::vector<LabelledPoint> points;
+      struct Mark {
+        Eigen::Vector2d click, node;
+        bool projected;
+        size_t node_index;
+        std::string label;
+      };
+      std::vector<Mark> marks;
+      Eigen::AlignedBox2d box;
       for (size_t n = 0; n < in.annotations.nodes.size() && n < in.skeleton.nodes.size(); ++n) {
         const NodeAnnotation& a = in.annotations.nodes[n];
         for (size_t c = 0; c < a.clicks.size(); ++c) {
           if (a.clicks[c].frame != f) continue;
-          const Eigen::Vector2d click = a.clicks[c].pixel * scale;
-          cv::circle(image, cv::Point2d(click.x() - 0.5, click.y() - 0.5), 7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
-          cv::circle(image, cv::Point2d(click.x() - 0.5, click.y() - 0.5), 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-          Eigen::Vector2d pixel;
-          if (!in.scan.color_intrinsics.project(world_to_camera * in.skeleton.nodes[n].position, &pixel)) continue;
+          Mark m{a.clicks[c].pixel, Eigen::Vector2d::Zero(), false, n, in.skeleton.nodes[n].name};
+          m.projected = in.scan.color_intrinsics.project(world_to_camera * in.skeleton.nodes[n].position, &m.node);
           const auto& errors = in.skeleton.nodes[n].reprojection_px;
-          LabelledPoint p;
-          p.pixel = pixel * scale;
-          p.color = bone_palette(int(n));
-          p.radius = 3;
-          p.label = in.skeleton.nodes[n].name + (c < errors.size() ? " " + fixed(errors[c], 1) + " px" : "");
-          points.push_back(p);
+          if (c < errors.size()) m.label += " " + fixed(errors[c], 1) + " px";
+          box.extend(m.click);
+          if (m.projected) box.extend(m.node);
+          marks.push_back(m);
         }
+      }
+      const double margin = 40 + 0.3 * box.sizes().maxCoeff();
+      const int x0 = std::clamp(int(box.min().x() - margin), 0, full.cols - 1);
+      const int y0 = std::clamp(int(box.min().y() - margin), 0, full.rows - 1);
+      const int x1 = std::clamp(int(box.max().x() + margin), x0 + 1, full.cols);
+      const int y1 = std::clamp(int(box.max().y() + margin), y0 + 1, full.rows);
+      const cv::Mat crop = full(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+      const double scale = std::min(2.5, double(options.frame_width) / crop.cols);
+      cv::Mat image;
+      cv::resize(crop, image, cv::Size(), scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+      const Eigen::Vector2d origin(x0, y0);
+      std::vector<LabelledPoint> points;
+      for (const Mark& m : marks) {
+        const Eigen::Vector2d click = (m.click - origin) * scale;
+        cv::circle(image, cv::Point2d(click.x() - 0.5, click.y() - 0.5), 7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+        cv::circle(image, cv::Point2d(click.x() - 0.5, click.y() - 0.5), 7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        if (!m.projected) continue;
+        LabelledPoint p;
+        p.pixel = (m.node - origin) * scale;
+        p.color = bone_palette(int(m.node_index));
+        p.radius = 3;
+        p.label = m.label;
+        points.push_back(p);
       }
       draw_labelled_points(image, points);
       s.figures.push_back({"frame " + std::to_string(f), std::to_string(-frames[shown].first) + " clicks",
