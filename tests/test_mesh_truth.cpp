@@ -22,21 +22,15 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <unordered_map>
 
 #include "skelseg/fusion/register_fusion_stages.h"
-#include "skelseg/io/artifact_types.h"
-#include "skelseg/io/read_annotations.h"
-#include "skelseg/io/read_scan.h"
-#include "skelseg/job/builtin_pipelines.h"
 #include "skelseg/mesh/check_mesh_edges.h"
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
-#include "skelseg/pipeline/read_pipeline.h"
-#include "skelseg/pipeline/run_pipeline.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
+#include "support/synth_pipeline.h"
 #include "support/testing.h"
 
 namespace {
@@ -54,20 +48,12 @@ struct MeshRun {
 MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
   ScratchDir dir(name);
   const SynthResult s = synth_scan(o, dir / "scan");
-  const Scan scan = read_scan(s.scan_dir);
-  const Annotations annotations = read_annotations(s.annotations);
-  StageRegistry registry;
-  register_builtin_stages(registry);
-  const Pipeline pipeline = parse_pipeline(nlohmann::json::parse(builtin_pipeline_scan_to_rig()), "scan_to_rig",
-                                           registry, {{"scan", artifact_type<Scan>()},
-                                                      {"annotations", artifact_type<Annotations>()}});
-  const PipelineResult result = run_pipeline(
-      pipeline, {{"scan", make_artifact(scan)}, {"annotations", make_artifact(annotations)}},
-      resolve_stage_options(registry, nullptr, "config"));
+  const skelseg::testing::SynthPipelineRun pipeline = skelseg::testing::run_builtin_pipeline(s);
+  const PipelineResult& result = pipeline.result;
   MeshRun run;
   run.mesh = value_of<Mesh>(*result.outputs.at("mesh"));
   run.world_to_model = value_of<ModelFrame>(*result.outputs.at("frame")).world_to_model;
-  run.tree = annotations.tree;
+  run.tree = pipeline.annotations.tree;
   run.truth = read_truth(s.truth);
   if (std::getenv("SKELSEG_VOXELS")) {  // diagnosis: the segmentation's own accuracy
     const SolidIndex& index = value_of<SolidIndex>(*result.outputs.at("index"));
@@ -100,40 +86,6 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
   return run;
 }
 
-// Nearest truth surface sample by a hash grid of 4 mm cells.
-class NearestSample {
- public:
-  explicit NearestSample(const Truth& truth) : truth_(truth) {
-    for (size_t i = 0; i < truth.surface_points.size(); ++i) cells_[key(cell(truth.surface_points[i].cast<double>()))].push_back(int(i));
-  }
-  int operator()(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3i c = cell(p);
-    int best = -1;
-    double best_d = 0;
-    for (int r = 1; r <= 4 && best < 0; ++r)
-      for (int dz = -r; dz <= r; ++dz)
-        for (int dy = -r; dy <= r; ++dy)
-          for (int dx = -r; dx <= r; ++dx) {
-            auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-            if (it == cells_.end()) continue;
-            for (int i : it->second) {
-              const double d = (truth_.surface_points[i].cast<double>() - p).squaredNorm();
-              if (best < 0 || d < best_d) best = i, best_d = d;
-            }
-          }
-    return best;
-  }
-
- private:
-  static constexpr double kCell = 0.004;
-  static Eigen::Vector3i cell(const Eigen::Vector3d& p) { return (p / kCell).array().floor().cast<int>(); }
-  static int64_t key(const Eigen::Vector3i& c) {
-    return (int64_t(c.x() + 100000) * 200000 + (c.y() + 100000)) * 200000 + (c.z() + 100000);
-  }
-  const Truth& truth_;
-  std::unordered_map<int64_t, std::vector<int>> cells_;
-};
-
 void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::pair<std::string, std::string>>& contacts) {
   const Mesh& mesh = run.mesh;
   ASSERT_GT(mesh.triangles.size(), 1000u);
@@ -148,7 +100,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
     for (size_t t = 0; t < run.truth.bone_names.size(); ++t)
       if (run.truth.bone_names[t] == run.tree.bone_name(bones[b])) truth_label_of_bone[b] = int(t);
   const Eigen::Isometry3d model_to_world = run.world_to_model.inverse();
-  const NearestSample nearest(run.truth);
+  const skelseg::testing::NearestSurfaceSample nearest(run.truth);
   const double voxel = 0.25 / 128;
   int64_t correct = 0, correct_primitive = 0;
   double distance = 0;

@@ -21,18 +21,13 @@
 #include <unordered_map>
 
 #include "skelseg/fusion/register_fusion_stages.h"
-#include "skelseg/io/artifact_types.h"
-#include "skelseg/io/read_annotations.h"
-#include "skelseg/io/read_scan.h"
 #include "skelseg/io/write_fbx.h"
 #include "skelseg/io/write_gltf.h"
-#include "skelseg/job/builtin_pipelines.h"
-#include "skelseg/pipeline/read_pipeline.h"
-#include "skelseg/pipeline/run_pipeline.h"
 #include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
 #include "support/export_test_rig.h"
+#include "support/synth_pipeline.h"
 #include "support/testing.h"
 
 namespace {
@@ -54,44 +49,14 @@ RigRun rig_of_synth(const std::string& toy, const fs::path& dir) {
   o.cameras = 24;
   o.rings = 2;
   const SynthResult s = synth_scan(o, dir / "scan");
-  const Scan scan = read_scan(s.scan_dir);
-  const Annotations annotations = read_annotations(s.annotations);
-  StageRegistry registry;
-  register_builtin_stages(registry);
-  const Pipeline pipeline = parse_pipeline(nlohmann::json::parse(builtin_pipeline_scan_to_rig()), "scan_to_rig",
-                                           registry, {{"scan", artifact_type<Scan>()},
-                                                      {"annotations", artifact_type<Annotations>()}});
-  const PipelineResult result = run_pipeline(
-      pipeline, {{"scan", make_artifact(scan)}, {"annotations", make_artifact(annotations)}},
-      resolve_stage_options(registry, nullptr, "config"));
+  const skelseg::testing::SynthPipelineRun pipeline = skelseg::testing::run_builtin_pipeline(s);
+  const PipelineResult& result = pipeline.result;
   RigRun run;
   run.rig = value_of<Rig>(*result.outputs.at("skin"));
-  run.rig.name = scan.name;
+  run.rig.name = pipeline.scan.name;
   run.world_to_model = value_of<ModelFrame>(*result.outputs.at("frame")).world_to_model;
   run.truth = read_truth(s.truth);
   return run;
-}
-
-// Nearest truth surface sample by a hash grid of 4 mm cells.
-int nearest_sample(const Truth& truth, const std::unordered_map<int64_t, std::vector<int>>& cells,
-                   const Eigen::Vector3d& p) {
-  const double cell = 0.004;
-  const Eigen::Vector3i c = (p / cell).array().floor().cast<int>();
-  int best = -1;
-  double best_d = 0;
-  for (int r = 1; r <= 4 && best < 0; ++r)
-    for (int dz = -r; dz <= r; ++dz)
-      for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-          const Eigen::Vector3i q = c + Eigen::Vector3i(dx, dy, dz);
-          auto it = cells.find((int64_t(q.x() + 100000) * 200000 + (q.y() + 100000)) * 200000 + (q.z() + 100000));
-          if (it == cells.end()) continue;
-          for (int i : it->second) {
-            const double d = (truth.surface_points[size_t(i)].cast<double>() - p).squaredNorm();
-            if (best < 0 || d < best_d) best = i, best_d = d;
-          }
-        }
-  return best;
 }
 
 bool is_limb_node(const std::string& name) {
@@ -116,11 +81,7 @@ void check_truth(const RigRun& run, double min_dominant, double min_deep) {
     }
     ASSERT_NEAR(sum, 1.0f, 1e-6f) << v;
   }
-  std::unordered_map<int64_t, std::vector<int>> cells;
-  for (size_t i = 0; i < run.truth.surface_points.size(); ++i) {
-    const Eigen::Vector3i c = (run.truth.surface_points[i].cast<double>() / 0.004).array().floor().cast<int>();
-    cells[(int64_t(c.x() + 100000) * 200000 + (c.y() + 100000)) * 200000 + (c.z() + 100000)].push_back(int(i));
-  }
+  const skelseg::testing::NearestSurfaceSample nearest(run.truth);
   std::unordered_map<std::string, int> joint_of;
   for (size_t j = 0; j < rig.joints.size(); ++j) joint_of[rig.joints[j].name] = int(j);
   const Eigen::Isometry3d model_to_world = run.world_to_model.inverse();
@@ -128,7 +89,7 @@ void check_truth(const RigRun& run, double min_dominant, double min_deep) {
   std::map<std::string, int> failing;
   for (size_t v = 0; v < n; ++v) {
     const Eigen::Vector3d w = model_to_world * rig.mesh.positions[v].cast<double>();
-    const int s = nearest_sample(run.truth, cells, w);
+    const int s = nearest(w);
     if (s < 0) continue;
     const auto& [p, c] = run.truth.bones[size_t(run.truth.surface_labels[size_t(s)])];
     const std::string& parent = run.truth.model.tree.names[size_t(p)];
