@@ -190,6 +190,7 @@ JobResult run_job(const JobSpec& spec) {
   nlohmann::json outputs = nlohmann::json::object();
   nlohmann::json sections = nlohmann::json::object();
   const ReportFigures* html_figures = nullptr;
+  nlohmann::json write_s = nlohmann::json::object();  // seconds spent writing each output file
   for (const auto& [kind, id] : pipeline.outputs) {
     std::string file = output_file_name(kind, scan.name);
     const ArtifactPtr& artifact = result.outputs.at(id);
@@ -197,6 +198,7 @@ JobResult run_job(const JobSpec& spec) {
       add_report_section(sections, kind, *artifact, result, pipeline);
       continue;
     }
+    const auto write_start = std::chrono::steady_clock::now();
     if (kind == "tsdf_vdb") {
       write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
     } else if (kind == "glb" || kind == "fbx") {
@@ -208,6 +210,8 @@ JobResult run_job(const JobSpec& spec) {
     } else if (kind == "html") {
       html_figures = &value_of<ReportFigures>(*artifact);  // written last: it shows the whole report
     }
+    if (kind != "html")
+      write_s[kind] = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
     outputs[kind] = file;
     job.outputs[kind] = spec.out / file;
   }
@@ -220,6 +224,7 @@ JobResult run_job(const JobSpec& spec) {
                 {"pipeline", pipeline.name},
                 {"stages", stage_records_json(result.records)},
                 {"outputs", outputs},
+                {"output_write_s", write_s},
                 {"wall_s", wall}};
   job.report.update(sections);
   out.write_text("report.json", job.report.dump(2) + "\n");
