@@ -211,7 +211,7 @@ JobResult run_job(const JobSpec& spec) {
       html_figures = &value_of<ReportFigures>(*artifact);  // written last: it shows the whole report
     }
     if (kind != "html")
-      write_s[kind] = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+      write_s[kind] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count()}};
     outputs[kind] = file;
     job.outputs[kind] = spec.out / file;
   }
@@ -224,7 +224,7 @@ JobResult run_job(const JobSpec& spec) {
                 {"pipeline", pipeline.name},
                 {"stages", stage_records_json(result.records)},
                 {"outputs", outputs},
-                {"output_write_s", write_s},
+                {"output_writes", write_s},
                 {"wall_s", wall}};
   job.report.update(sections);
   out.write_text("report.json", job.report.dump(2) + "\n");
