@@ -5,7 +5,9 @@
 // distance in the same run. Prints one JSON line: solid voxels, cut pairs, our time with
 // `threads` threads and with one, the peer's with `threads`, the ratio, and the split of
 // our time (mesh_with_cuts itself, normals, parts) and the output sizes.
-// Usage: bench_mesh_with_cuts [resolution=128] [threads=2] [repeats=5]
+// girth > 1 makes the humanoid chubby (toy_model.h): 1.55 is the paper's Bear_white2 size
+// (about 265k solid voxels at 128^3), as in bench_fast_marching.
+// Usage: bench_mesh_with_cuts [resolution=128] [threads=2] [repeats=5] [girth=1]
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/VolumeToMesh.h>
@@ -51,9 +53,10 @@ int main(int argc, char** argv) {
   const int res = argc > 1 ? std::atoi(argv[1]) : 128;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
+  const double girth = argc > 4 ? std::atof(argv[4]) : 1.0;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
 
-  const ToyModel model = make_toy_model("humanoid", 7);
+  const ToyModel model = make_toy_model("humanoid", 7, girth);
   CleanVolume clean;
   VolumeGrid& grid = clean.grid;
   grid.dims = Eigen::Vector3i(res, res, res);
@@ -118,12 +121,12 @@ int main(int argc, char** argv) {
   });
 
   std::printf(
-      "{\"bench\": \"mesh_with_cuts\", \"resolution\": %d, \"threads\": %d, \"solid_voxels\": %d, "
+      "{\"bench\": \"mesh_with_cuts\", \"resolution\": %d, \"girth\": %.2f, \"threads\": %d, \"solid_voxels\": %d, "
       "\"cut_pairs\": %lld, \"vertices\": %zu, \"triangles\": %zu, \"cut_triangles\": %lld, \"parts\": %d, "
       "\"mesh_s\": %.4f, \"mesh_1thread_s\": %.4f, \"normals_s\": %.4f, \"parts_s\": %.4f, "
       "\"openvdb_volume_to_mesh_s\": %.4f, \"openvdb_points\": %zu, \"openvdb_quads\": %zu, "
       "\"ours_over_openvdb\": %.2f}\n",
-      res, threads, index.size(), (long long)cuts.cut_pairs, mesh.positions.size(), mesh.triangles.size(),
+      res, girth, threads, index.size(), (long long)cuts.cut_pairs, mesh.positions.size(), mesh.triangles.size(),
       (long long)counts.cut_triangles, parts, mesh_s, one_thread_s, normals_s, parts_s, peer_s, points.size(),
       quads.size(), mesh_s / peer_s);
   return 0;

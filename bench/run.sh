@@ -77,13 +77,14 @@ PY
       ;;
     mesh)
       # Peer: OpenVDB's volumeToMesh (marching cubes, no cuts) on the same field, same run.
-      for res in 128 256; do
-        mine=$("$build/bench_mesh_with_cuts" $res 2 5)
+      for c in "128 1" "128 1.55" "256 1.55"; do
+        set -- $c
+        mine=$("$build/bench_mesh_with_cuts" $1 2 5 $2)
         echo "$mine"
         /usr/bin/python3 - "$mine" <<'PY'
 import json, sys
 m = json.loads(sys.argv[1])
-print(f"mesh with cuts {m['resolution']}^3, {m['solid_voxels']} solid voxels, {m['cut_pairs']} cut pairs: "
+print(f"mesh with cuts {m['resolution']}^3 girth {m['girth']}, {m['solid_voxels']} solid voxels, {m['cut_pairs']} cut pairs: "
       f"{m['mesh_s'] * 1000:.0f} ms ({m['threads']} threads), {m['mesh_1thread_s'] * 1000:.0f} ms (1 thread), "
       f"{m['triangles']} triangles; OpenVDB volumeToMesh {m['openvdb_volume_to_mesh_s'] * 1000:.0f} ms "
       f"({m['openvdb_quads']} quads): ours / OpenVDB = {m['ours_over_openvdb']:.1f}")
