@@ -166,6 +166,17 @@ TEST_F(ScanToRigReport, BoneOffTheToyIsSeededAtTheNearestVoxelWithAWarning) {
   EXPECT_GT(report["segmentation"]["voxels_per_bone"][6].get<int64_t>(), 0);  // bone 6: l_wrist->l_hand
 }
 
+TEST_F(ScanToRigReport, NothingLeftToMeshIsABadInputNotACrash) {
+  // A ground margin higher than the toy: the clean-up removes everything.
+  const fs::path config = dir_->path() / "all_ground.json";
+  write_text(config, R"({"format": "skelseg-config/1", "cleanup": {"ground_margin_voxels": 500}})");
+  auto r = run_skelseg({"run", "--scan", synth_->scan_dir.string(), "--annotations", synth_->annotations.string(),
+                        "--config", config.string(), "--out", (dir_->path() / "out-empty").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("nothing of the toy is left"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_->path() / "out-empty"));
+}
+
 TEST_F(ScanToRigReport, NodeOutsideTheVolumeIsNamed) {
   nlohmann::json ann = nlohmann::json::parse(read_text(synth_->annotations));
   // An adjusted position 1 m away from the toy: a typo in a coordinate.

@@ -76,7 +76,11 @@ void register_mesh_stages(StageRegistry& registry) {
     Mesh mesh = mesh_with_cuts(clean, in.value<SolidIndex>("index"), segmentation.bone,
                                bone_graph_distances(in.value<Skeleton3d>("skeleton").tree), frame.world_to_model,
                                options, &cut_counts);
-    if (mesh.triangles.empty()) throw InputError("annotations", "", "the cleaned solid is empty: there is no surface to mesh");
+    if (mesh.triangles.empty())
+      throw InputError("scan", "",
+                       "nothing of the toy is left after the clean-up (no solid voxel above the ground cut "
+                       "inside the fusion cube), so there is no surface to mesh: check where the scan's "
+                       "volume lies, the ground clicks, and cleanup.ground_margin_voxels");
     vertex_normals(mesh);
     const size_t uncoloured = sample_fused_colors(in.value<TsdfVolume>("fuse"), frame.world_to_model, mesh);
     const MeshEdgeCheck edges = check_mesh_edges(mesh);
