@@ -7,17 +7,14 @@
 #include <stdexcept>
 
 namespace skelseg {
-namespace {
 
-// The shape a tie is judged by: the bone's hull with its parent-end sphere no bigger
-// than its child-end sphere. A branching node's sphere is sized for the body there
-// (a pelvis, a chest, a head), not for each bone leaving it; judged by the full hull,
-// a thin branch (tail, hip, nose, shoulder) would win the whole sphere it starts in.
-BoneShape tie_break_shape(const BoneShape& sh) {
+// The bone's hull with its parent-end sphere no bigger than its child-end sphere. A
+// branching node's sphere is sized for the body there (a pelvis, a chest, a head), not
+// for each bone leaving it; judged by the full hull, a thin branch (tail, hip, nose,
+// shoulder) would win the whole sphere it starts in.
+BoneShape judged_bone_shape(const BoneShape& sh) {
   return BoneShape(sh.c1, std::min(sh.r1, sh.r2), sh.c2, sh.r2);
 }
-
-}  // namespace
 
 BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
                             const SolidIndex* index, const std::vector<BoneShape>* shapes) {
@@ -35,7 +32,7 @@ BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
   out.bone.assign(n, -1);
   std::vector<BoneShape> judged;
   if (tie_break)
-    for (const BoneShape& sh : *shapes) judged.push_back(tie_break_shape(sh));
+    for (const BoneShape& sh : *shapes) judged.push_back(judged_bone_shape(sh));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t s = r.begin(); s != r.end(); ++s) {
       float best = std::numeric_limits<float>::infinity();

@@ -45,6 +45,11 @@ struct BoneAssignment {
   std::vector<int64_t> voxels_per_bone;  // per bone
 };
 
+// The shape a tie is judged by (see above): sh with its parent-end radius (r1) capped
+// at its child-end radius (r2). Also judges which bone a surface vertex lies on
+// (mesh/relabel_by_bone_shapes.h).
+BoneShape judged_bone_shape(const BoneShape& sh);
+
 BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
                             const SolidIndex* index = nullptr,
                             const std::vector<BoneShape>* shapes = nullptr);
