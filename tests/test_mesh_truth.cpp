@@ -246,11 +246,16 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   }
 }
 
-// Floors of what the pipeline reaches today (issue 4 asks 97%): most errors are the
-// truth's labelling of shared node spheres (a chest sphere labelled spine->chest lies as
-// much in chest->neck's hull) and body voxels reached through limb contacts first.
-constexpr double kHumanoidFloor = 0.79;
-constexpr double kQuadrupedFloor = 0.77;
+// Floors of what the pipeline reaches today (issue 4 asks 97%), a point under the
+// measured humanoid 80.6% (tilted 80.8%) and quadruped 82.5% (exact inputs, seed 7: 82.5%
+// and 87.5%). The vertex bones are re-judged by the bone shapes (relabel_by_bone_shapes.h:
+// quadruped 78.7% -> 82.5%, the neck's and tail's skin where they leave the chest and
+// rump). Most errors left are the truth's labelling of shared node spheres (a chest
+// sphere labelled spine->chest lies as much in chest->neck's hull), body voxels reached
+// through limb contacts first, and the humanoid's tapering chest whose skin by the spine
+// node the shapes give the belly's bone.
+constexpr double kHumanoidFloor = 0.795;
+constexpr double kQuadrupedFloor = 0.815;
 
 SynthOptions scan_options(const std::string& toy, double tilt) {
   SynthOptions o;

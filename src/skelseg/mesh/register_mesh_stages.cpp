@@ -10,6 +10,7 @@
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/mesh/check_mesh_edges.h"
 #include "skelseg/mesh/mesh_with_cuts.h"
+#include "skelseg/mesh/relabel_by_bone_shapes.h"
 #include "skelseg/mesh/sample_fused_colors.h"
 #include "skelseg/mesh/vertex_normals.h"
 #include "skelseg/segment/bone_graph_distances.h"
@@ -50,10 +51,12 @@ void register_mesh_stages(StageRegistry& registry) {
   registry.add_type<Mesh>();
   Stage s;
   s.name = "mesh_with_cuts";
-  s.version = 2;  // 2: unreached voxels are left out
+  s.version = 3;  // 2: unreached voxels are left out; 3: vertex bones re-judged by the bone shapes
   s.options_section = "mesh";
   s.default_options = {{"cut_gap_voxels", MeshWithCutsOptions{}.cut_gap_voxels},
-                       {"min_part_voxels", MeshWithCutsOptions{}.min_part_voxels}};
+                       {"min_part_voxels", MeshWithCutsOptions{}.min_part_voxels},
+                       {"bone_by_shape", true},
+                       {"bone_by_shape_margin_voxels", 2.0}};
   s.inputs = {{"clean", artifact_type<CleanVolume>()},       {"fuse", artifact_type<TsdfVolume>()},
               {"index", artifact_type<SolidIndex>()},        {"segment", artifact_type<Segmentation>()},
               {"skeleton", artifact_type<Skeleton3d>()},     {"frame", artifact_type<ModelFrame>()}};
@@ -63,6 +66,9 @@ void register_mesh_stages(StageRegistry& registry) {
     JsonRef j(o, "config", "/mesh");
     options.cut_gap_voxels = j["cut_gap_voxels"].number();
     options.min_part_voxels = j["min_part_voxels"].number();
+    const bool bone_by_shape = j["bone_by_shape"].boolean();
+    const double margin_voxels = j["bone_by_shape_margin_voxels"].number();
+    if (!(margin_voxels >= 0)) throw InputError("config", "/mesh/bone_by_shape_margin_voxels", "must be at least 0");
     const CleanVolume& clean = in.value<CleanVolume>("clean");
     const Segmentation& segmentation = in.value<Segmentation>("segment");
     options.cut_threshold = segmentation.cut_threshold;
@@ -77,6 +83,19 @@ void register_mesh_stages(StageRegistry& registry) {
                                bone_graph_distances(in.value<Skeleton3d>("skeleton").tree), frame.world_to_model,
                                options, &cut_counts);
     if (mesh.triangles.empty()) throw InputError("annotations", "", "the cleaned solid is empty: there is no surface to mesh");
+    RelabelCounts relabel;
+    if (bone_by_shape) {
+      const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
+      std::vector<BoneShape> shapes;
+      for (const auto& [a, b] : skeleton.tree.bones()) {
+        const SkeletonNode3d &na = skeleton.nodes[size_t(a)], &nb = skeleton.nodes[size_t(b)];
+        if (!na.radius || !nb.radius)
+          throw InternalError("mesh_with_cuts: a node without a radius (run estimate_node_radii first)");
+        shapes.emplace_back(na.position, *na.radius, nb.position, *nb.radius);
+      }
+      relabel = relabel_by_bone_shapes(mesh, shapes, frame.world_to_model, bone_graph_distances(skeleton.tree),
+                                       options.cut_threshold, margin_voxels * clean.grid.voxel_size);
+    }
     vertex_normals(mesh);
     const size_t uncoloured = sample_fused_colors(in.value<TsdfVolume>("fuse"), frame.world_to_model, mesh);
     const MeshEdgeCheck edges = check_mesh_edges(mesh);
@@ -93,7 +112,9 @@ void register_mesh_stages(StageRegistry& registry) {
                              {"cut_triangles", cut_counts.cut_triangles},
                              {"cracks_removed", cut_counts.cracks_removed},
                              {"specks_removed", cut_counts.specks_removed},
-                             {"uncoloured_vertices", uncoloured}};
+                             {"uncoloured_vertices", uncoloured},
+                             {"relabelled_by_shape", relabel.relabelled},
+                             {"relabel_reverted", relabel.reverted}};
     return StageResult{make_artifact(std::move(mesh)), counts};
   };
   registry.add(std::move(s));

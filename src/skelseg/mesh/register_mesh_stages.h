@@ -1,8 +1,11 @@
 // The meshing stage and the Mesh artifact.
 //
 //   mesh_with_cuts  (clean, fuse, index, segment, skeleton, frame) -> Mesh
-//     options section "mesh": cut_gap_voxels (mesh_with_cuts.h). The cut threshold is
-//     the segmentation's own, so the sheets always follow the cuts that were made.
+//     options section "mesh": cut_gap_voxels, min_part_voxels (mesh_with_cuts.h),
+//     bone_by_shape (default true: each vertex's bone re-judged by the bone shapes of
+//     the "skeleton" input, relabel_by_bone_shapes.h) and bone_by_shape_margin_voxels
+//     (default 2: how much deeper another bone's shape must hold the vertex). The cut threshold is the
+//     segmentation's own, so the sheets always follow the cuts that were made.
 #pragma once
 
 #include "skelseg/core/mesh.h"
