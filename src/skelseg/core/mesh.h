@@ -22,6 +22,8 @@ struct Mesh {
   std::vector<int32_t> bone;
   // Per vertex: the SolidIndex id of the solid voxel of the vertex's own part it takes
   // its bone from (skinning measures a bone's geodesic distance from there), -1 none.
+  // The mesh stage may then move the bone to one sharing a node with the voxel's, by
+  // the bone shapes (mesh/relabel_by_bone_shapes.h); the voxel stays.
   std::vector<int32_t> solid_voxel;
   // Per vertex: id of the vertex's connected part, 0..parts-1.
   std::vector<int32_t> part;
