@@ -2,11 +2,14 @@
 // source in a box (Euclidean; first order overestimates oblique directions, bounded
 // here, and far better than the 6-neighbour city block a Dijkstra search gives), an L
 // corridor (the geodesic bends around the inner corner), a U whose arms nearly touch
-// (the far tip is far), unreachable parts, and thread-count independence.
+// (the far tip is far), unreachable parts, thread-count independence, and agreement
+// with a plain textbook implementation (the first, decrease-key one) on irregular solids.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <random>
+#include <set>
 
 #include "distance_solids.h"
 #include "skelseg/distance/bone_distances.h"
@@ -145,6 +148,102 @@ TEST(FastMarching, UnreachablePartsAndMaxDistance) {
   fast_marching(idx, 0.01, {}, d);
   for (float x : d) EXPECT_EQ(x, kInf);
   EXPECT_THROW(fast_marching(idx, 0.01, {idx.size()}, d), std::invalid_argument);
+}
+
+// Textbook fast marching, kept simple as the reference for the optimised one: an ordered
+// set as the priority queue with decrease-key, and each update re-reads the voxel's six
+// neighbours' final distances through the neighbour table.
+std::vector<float> reference_fast_marching(const SolidIndex& idx, float h,
+                                           const std::vector<int32_t>& seeds, float max_distance = kInf) {
+  const int32_t n = idx.size();
+  std::vector<float> known(n, kInf), tentative(n, kInf);
+  std::set<std::pair<float, int32_t>> front;
+  for (int32_t s : seeds)
+    if (tentative[s] > 0) {
+      tentative[s] = 0;
+      front.insert({0.0f, s});
+    }
+  auto at = [&](int32_t id) { return id < 0 ? kInf : known[id]; };
+  while (!front.empty()) {
+    const auto [dv, v] = *front.begin();
+    front.erase(front.begin());
+    if (dv > max_distance) break;
+    known[v] = dv;
+    for (int dir = 0; dir < 6; ++dir) {
+      const int32_t u = idx.neighbours[v][dir];
+      if (u < 0 || known[u] != kInf) continue;
+      const auto& nu = idx.neighbours[u];
+      float a = std::min(at(nu[0]), at(nu[1])), b = std::min(at(nu[2]), at(nu[3])),
+            c = std::min(at(nu[4]), at(nu[5]));
+      if (a > b) std::swap(a, b);
+      if (b > c) std::swap(b, c);
+      if (a > b) std::swap(a, b);
+      float t = a + h;
+      if (t > b) {
+        t = 0.5f * (a + b + std::sqrt(2.0f * h * h - (a - b) * (a - b)));
+        if (t > c) {
+          const float sum = a + b + c, disc = sum * sum - 3.0f * (a * a + b * b + c * c - h * h);
+          if (disc >= 0) t = (sum + std::sqrt(disc)) * (1.0f / 3.0f);
+        }
+      }
+      if (t < tentative[u]) {
+        if (tentative[u] != kInf) front.erase({tentative[u], u});
+        tentative[u] = t;
+        front.insert({t, u});
+      }
+    }
+  }
+  return known;
+}
+
+TEST(FastMarching, AgreesWithTheTextbookImplementationOnIrregularSolids) {
+  // Random blobs with holes (obstacles the front must go around), several seed sets
+  // (single voxels, scattered duplicates, a seed volume), with and without max_distance.
+  std::mt19937 rng(12345);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int nx = 24 + trial * 3, ny = 20, nz = 16 + trial;
+    const double h = 0.001 * (trial + 1);
+    const VolumeGrid g = make_grid(nx, ny, nz, h);
+    std::uniform_real_distribution<double> uni(0, 1);
+    std::vector<Eigen::Vector4d> blobs, holes;
+    for (int b = 0; b < 5; ++b) blobs.emplace_back(uni(rng) * nx, uni(rng) * ny, uni(rng) * nz, 4 + 5 * uni(rng));
+    for (int b = 0; b < 6; ++b) holes.emplace_back(uni(rng) * nx, uni(rng) * ny, uni(rng) * nz, 1 + 2 * uni(rng));
+    auto in = [](const std::vector<Eigen::Vector4d>& set, int i, int j, int k) {
+      for (const auto& b : set)
+        if (Eigen::Vector3d(i - b[0], j - b[1], k - b[2]).norm() < b[3]) return true;
+      return false;
+    };
+    const SolidIndex idx = make_solid_index(g, make_mask(g, [&](int i, int j, int k) {
+      return (in(blobs, i, j, k) || (j < 3 && k < 5)) && !in(holes, i, j, k);
+    }));
+    ASSERT_GT(idx.size(), 500);
+    std::uniform_int_distribution<int32_t> pick(0, idx.size() - 1);
+    std::vector<std::vector<int32_t>> seed_sets = {{pick(rng)}, {}, {}};
+    for (int s = 0; s < 9; ++s) seed_sets[1].push_back(pick(rng));
+    seed_sets[1].push_back(seed_sets[1][2]);
+    const int32_t first = pick(rng);
+    for (int32_t s = first; s < std::min(idx.size(), first + 200); s += 1 + s % 3) seed_sets[2].push_back(s);
+    for (const auto& seeds : seed_sets)
+      for (const float max_distance : {kInf, float(6 * h)}) {
+        const std::vector<float> truth = reference_fast_marching(idx, float(h), seeds, max_distance);
+        FastMarchingOptions o;
+        o.max_distance = max_distance;
+        std::vector<float> d;
+        fast_marching(idx, h, seeds, d, o);
+        ASSERT_EQ(d.size(), truth.size());
+        int64_t reached = 0;
+        for (int32_t s = 0; s < idx.size(); ++s) {
+          reached += std::isfinite(truth[s]);
+          if (std::isfinite(truth[s]))
+            ASSERT_NEAR(d[s], truth[s], 1e-6 * truth[s]) << "trial " << trial << " voxel " << s;
+          else
+            ASSERT_EQ(d[s], kInf) << "trial " << trial << " voxel " << s;
+        }
+        if (!seeds.empty()) {
+          EXPECT_GT(reached, int64_t(seeds.size()));
+        }
+      }
+  }
 }
 
 TEST(BoneDistances, IdenticalForOneAndTwoThreads) {

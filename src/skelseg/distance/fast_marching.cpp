@@ -1,7 +1,9 @@
 #include "skelseg/distance/fast_marching.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -10,73 +12,105 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// A binary min-heap of (distance, id) with an id -> heap slot map for decrease-key.
+// A heap entry packs (distance, solid id) into one integer whose order is the
+// lexicographic order of the pair: the bits of a non-negative float order like the float
+// itself, so one unsigned compare replaces the float compare plus the id tie-break.
+inline uint64_t key_of(float d, int32_t id) {
+  uint32_t bits;
+  std::memcpy(&bits, &d, sizeof bits);
+  return (uint64_t(bits) << 32) | uint32_t(id);
+}
+inline int32_t id_of(uint64_t key) { return int32_t(uint32_t(key)); }
+inline float distance_of(uint64_t key) {
+  const uint32_t bits = uint32_t(key >> 32);
+  float d;
+  std::memcpy(&d, &bits, sizeof d);
+  return d;
+}
+
+// The front's voxels: a 4-ary min-heap of keys with decrease-key. Beside each key it keeps
+// the voxel's smallest final neighbour along each axis, what the upwind update needs:
+// gathered as neighbours finalise (a voxel joins the front when its first neighbour does),
+// instead of re-read through the neighbour table, which cost a cache miss per neighbour.
+// Per solid voxel outside the heap there is only its state: its heap slot, kFar before
+// the front reaches it, kFinal after (4 bytes a voxel, so it stays in cache longer).
+// Four children per level halve the depth of a binary heap and sit side by side. (A heap
+// without decrease-key, pushing a lowered voxel again, popped three times as often here:
+// a voxel is lowered about three times as its neighbours finalise.)
+constexpr int32_t kFar = -1;
+constexpr int32_t kFinal = -2;
+using AxisMinima = std::array<float, 3>;
+
 class FrontHeap {
  public:
-  explicit FrontHeap(int32_t n) : slot_(n, -1) { items_.reserve(1024); }
-  bool empty() const { return items_.empty(); }
-  bool contains(int32_t id) const { return slot_[id] >= 0; }
-
-  // Inserts id or lowers its key (never raises it).
-  void push_or_decrease(int32_t id, float d) {
-    int32_t pos = slot_[id];
-    if (pos < 0) {
-      pos = static_cast<int32_t>(items_.size());
-      items_.push_back({d, id});
-    } else {
-      if (!(d < items_[pos].d)) return;
-      items_[pos].d = d;
-    }
-    sift_up(pos, items_[pos]);
+  explicit FrontHeap(int32_t* state) : state_(state) {
+    keys_.reserve(4096);
+    minima_.reserve(4096);
   }
+  bool empty() const { return keys_.empty(); }
+  uint64_t key_at(int32_t slot) const { return keys_[size_t(slot)]; }
+  AxisMinima& minima_at(int32_t slot) { return minima_[size_t(slot)]; }
 
-  // Removes and returns the smallest item.
-  void pop(int32_t& id, float& d) {
-    const Item top = items_[0];
-    id = top.id;
-    d = top.d;
-    slot_[id] = -1;
-    const Item last = items_.back();
-    items_.pop_back();
-    if (!items_.empty()) sift_down(0, last);
+  void push(uint64_t key, const AxisMinima& minima) {
+    keys_.push_back(key);
+    minima_.push_back(minima);
+    sift_up(keys_.size() - 1, key, minima);
+  }
+  // Lowers the key at `slot` (the new key must be smaller).
+  void decrease(int32_t slot, uint64_t key) { sift_up(size_t(slot), key, minima_[size_t(slot)]); }
+
+  // Removes the smallest key; returns it and the id of the voxel now on top (a hint to
+  // prefetch: it is often the next one popped), -1 when the heap is empty.
+  uint64_t pop(int32_t& next) {
+    const uint64_t top = keys_[0];
+    const uint64_t last = keys_.back();
+    const AxisMinima last_minima = minima_.back();
+    keys_.pop_back();
+    minima_.pop_back();
+    const size_t n = keys_.size();
+    next = -1;
+    if (n == 0) return top;
+    const uint64_t* a = keys_.data();
+    size_t pos = 0;
+    for (;;) {
+      const size_t first = 4 * pos + 1;
+      if (first >= n) break;
+      size_t best = first;
+      if (first + 3 < n) {  // all four children: branch-free selection
+        best = a[first + 1] < a[best] ? first + 1 : best;
+        best = a[first + 2] < a[best] ? first + 2 : best;
+        best = a[first + 3] < a[best] ? first + 3 : best;
+      } else {
+        for (size_t c = first + 1; c < n; ++c) best = a[c] < a[best] ? c : best;
+      }
+      if (last <= a[best]) break;
+      place(pos, a[best], minima_[best]);
+      pos = best;
+    }
+    place(pos, last, last_minima);
+    next = id_of(keys_[0]);
+    return top;
   }
 
  private:
-  struct Item {
-    float d;
-    int32_t id;
-  };
-  static bool less(const Item& x, const Item& y) {
-    return x.d < y.d || (x.d == y.d && x.id < y.id);
+  void place(size_t pos, uint64_t key, const AxisMinima& minima) {
+    keys_[pos] = key;
+    minima_[pos] = minima;
+    state_[id_of(key)] = int32_t(pos);
   }
-  void place(int32_t pos, const Item& it) {
-    items_[pos] = it;
-    slot_[it.id] = pos;
-  }
-  void sift_up(int32_t pos, const Item it) {
+  void sift_up(size_t pos, uint64_t key, const AxisMinima minima) {
     while (pos > 0) {
-      const int32_t parent = (pos - 1) >> 1;
-      if (!less(it, items_[parent])) break;
-      place(pos, items_[parent]);
+      const size_t parent = (pos - 1) >> 2;
+      if (keys_[parent] <= key) break;
+      place(pos, keys_[parent], minima_[parent]);
       pos = parent;
     }
-    place(pos, it);
-  }
-  void sift_down(int32_t pos, const Item it) {
-    const int32_t n = static_cast<int32_t>(items_.size());
-    for (;;) {
-      int32_t child = 2 * pos + 1;
-      if (child >= n) break;
-      if (child + 1 < n && less(items_[child + 1], items_[child])) ++child;
-      if (!less(items_[child], it)) break;
-      place(pos, items_[child]);
-      pos = child;
-    }
-    place(pos, it);
+    place(pos, key, minima);
   }
 
-  std::vector<Item> items_;
-  std::vector<int32_t> slot_;
+  std::vector<uint64_t> keys_;
+  std::vector<AxisMinima> minima_;
+  int32_t* state_;
 };
 
 // The upwind solution at a voxel from its three axis minima (any order), grid step h.
@@ -106,33 +140,54 @@ void fast_marching(const SolidIndex& index, double voxel_size, const std::vector
                                   " is not a solid voxel id (solid has " + std::to_string(n) + ")");
   const float h = static_cast<float>(voxel_size);
 
-  // known[s] holds finalised distances only (+inf otherwise); slot n is a sentinel for
-  // "no neighbour", so the update reads six values without testing for obstacles.
-  std::vector<float> known(size_t(n) + 1, kInf);
-  FrontHeap heap(n);
-  for (const int32_t s : seeds) heap.push_or_decrease(s, 0.0f);
-
+  distance.assign(size_t(n), kInf);
+  if (0.0f > options.max_distance) return;  // even the seeds lie beyond it
+  std::vector<int32_t> states(static_cast<size_t>(n), kFar);
+  int32_t* state = states.data();
+  float* out = distance.data();
+  FrontHeap heap(state);
   const auto* nbs = index.neighbours.data();
-  float* kd = known.data();
-  auto at = [&](int32_t id) { return kd[id < 0 ? n : id]; };
-  while (!heap.empty()) {
-    int32_t v;
-    float dv;
-    heap.pop(v, dv);
-    if (dv > options.max_distance) break;
-    kd[v] = dv;
+  // Finalises v at distance dv and updates its neighbours on the front.
+  auto finalise = [&](int32_t v, float dv) {
+    state[v] = kFinal;
+    out[v] = dv;
     const auto& nv = nbs[v];
     for (int dir = 0; dir < 6; ++dir) {
       const int32_t u = nv[dir];
-      if (u < 0 || kd[u] != kInf) continue;
-      const auto& nu = nbs[u];
-      const float a = std::min(at(nu[0]), at(nu[1]));
-      const float b = std::min(at(nu[2]), at(nu[3]));
-      const float c = std::min(at(nu[4]), at(nu[5]));
-      heap.push_or_decrease(u, solve_eikonal(a, b, c, h));
+      if (u < 0) continue;
+      const int32_t su = state[u];
+      if (su == kFinal) continue;
+      if (su == kFar) {  // v is u's first final neighbour
+        AxisMinima m{kInf, kInf, kInf};
+        m[dir >> 1] = dv;
+        heap.push(key_of(solve_eikonal(m[0], m[1], m[2], h), u), m);
+        continue;
+      }
+      AxisMinima& m = heap.minima_at(su);
+      m[dir >> 1] = std::min(m[dir >> 1], dv);
+      const uint64_t k = key_of(solve_eikonal(m[0], m[1], m[2], h), u);
+      if (k < heap.key_at(su)) heap.decrease(su, k);
     }
+  };
+
+  // The seeds (key (0, id)) would pop first, by increasing id, before any positive
+  // distance: finalise them so, without sifting them through the heap (a bone's seeds
+  // can be 40% of the solid). Marking them all final first only skips the updates of
+  // seeds not yet popped, which could never lower them below 0.
+  std::vector<int32_t> order(seeds);
+  std::sort(order.begin(), order.end());
+  order.erase(std::unique(order.begin(), order.end()), order.end());
+  for (const int32_t s : order) state[s] = kFinal;
+  for (const int32_t s : order) finalise(s, 0.0f);
+
+  while (!heap.empty()) {
+    int32_t next;
+    const uint64_t key = heap.pop(next);
+    if (next >= 0) __builtin_prefetch(&nbs[next]);
+    const float dv = distance_of(key);
+    if (dv > options.max_distance) break;
+    finalise(id_of(key), dv);
   }
-  distance.assign(known.begin(), known.end() - 1);
 }
 
 }  // namespace skelseg
