@@ -177,6 +177,25 @@ TEST_F(ScanToRigReport, NothingLeftToMeshIsABadInputNotACrash) {
   EXPECT_FALSE(fs::exists(dir_->path() / "out-empty"));
 }
 
+TEST_F(ScanToRigReport, BadMeshSkinAndReportOptionsAreNamed) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"format": "skelseg-config/1", "mesh": {"cut_gap_voxels": 2.0}})", "/mesh/cut_gap_voxels"},
+      {R"({"format": "skelseg-config/1", "mesh": {"bone_by_shape_margin_voxels": -1.0}})",
+       "/mesh/bone_by_shape_margin_voxels"},
+      {R"({"format": "skelseg-config/1", "skin": {"max_influences": 9}})", "/skin/max_influences"},
+      {R"({"format": "skelseg-config/1", "report": {"image_size": 3}})", "/report/image_size"}};
+  int n = 0;
+  for (const auto& [text, field] : cases) {
+    const fs::path config = dir_->path() / ("bad_options_" + std::to_string(n++) + ".json");
+    write_text(config, text);
+    auto r = run_skelseg({"run", "--scan", synth_->scan_dir.string(), "--annotations", synth_->annotations.string(),
+                          "--config", config.string(), "--out", (dir_->path() / "out-bad-options").string()});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(config.string() + ":" + field), std::string::npos) << field << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir_->path() / "out-bad-options"));
+  }
+}
+
 TEST_F(ScanToRigReport, NodeOutsideTheVolumeIsNamed) {
   nlohmann::json ann = nlohmann::json::parse(read_text(synth_->annotations));
   // An adjusted position 1 m away from the toy: a typo in a coordinate.
