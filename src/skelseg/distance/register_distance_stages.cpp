@@ -13,6 +13,7 @@
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/segment/cut_edges.h"
 #include "skelseg/skeleton/bone_shape.h"
+#include "skelseg/skeleton/bone_shape_of.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
 namespace skelseg {
@@ -31,14 +32,6 @@ BoneList bone_list(const Skeleton3d& s) {
   return out;
 }
 
-BoneShape shape_of(const Skeleton3d& s, const std::pair<int, int>& bone) {
-  const SkeletonNode3d& a = s.nodes[bone.first];
-  const SkeletonNode3d& b = s.nodes[bone.second];
-  if (!a.radius || !b.radius) {
-    throw InternalError("bone " + s.tree.bone_name(bone) + " has a node without a radius: run estimate_node_radii first");
-  }
-  return BoneShape(a.position, *a.radius, b.position, *b.radius);
-}
 
 }  // namespace
 
@@ -170,7 +163,7 @@ void register_distance_stages(StageRegistry& registry) {
       size_t b = 0;
       while (b < list.names.size() && list.names[b] != item) ++b;
       if (b == list.names.size()) throw InternalError("no bone " + item);
-      BoneSeeds seeds = bone_seeds(index, shape_of(skeleton, list.bones[b]));
+      BoneSeeds seeds = bone_seeds(index, bone_shape_of(skeleton, list.bones[b]));
       BoneField field;
       field.bone = item;
       field.seeds = static_cast<int64_t>(seeds.voxels.size());
@@ -206,7 +199,7 @@ void register_distance_stages(StageRegistry& registry) {
       for (size_t b = 0; b < list.names.size(); ++b) {
         const BoneField& field = fields.value<BoneField>(list.names[b]);
         distances.push_back(field.distance);
-        shapes.push_back(shape_of(skeleton, list.bones[b]));
+        shapes.push_back(bone_shape_of(skeleton, list.bones[b]));
         if (field.fallback) {
           fallback_bones.push_back(list.names[b]);
           log_warn("bone_seed_fallback",

@@ -14,6 +14,7 @@
 #include "skelseg/mesh/sample_fused_colors.h"
 #include "skelseg/mesh/vertex_normals.h"
 #include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/skeleton/bone_shape_of.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
 namespace skelseg {
@@ -90,14 +91,7 @@ void register_mesh_stages(StageRegistry& registry) {
     RelabelCounts relabel;
     if (bone_by_shape) {
       const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
-      std::vector<BoneShape> shapes;
-      for (const auto& [a, b] : skeleton.tree.bones()) {
-        const SkeletonNode3d &na = skeleton.nodes[size_t(a)], &nb = skeleton.nodes[size_t(b)];
-        if (!na.radius || !nb.radius)
-          throw InternalError("mesh_with_cuts: a node without a radius (run estimate_node_radii first)");
-        shapes.emplace_back(na.position, *na.radius, nb.position, *nb.radius);
-      }
-      relabel = relabel_by_bone_shapes(mesh, shapes, frame.world_to_model, bone_graph_distances(skeleton.tree),
+      relabel = relabel_by_bone_shapes(mesh, bone_shapes_of(skeleton), frame.world_to_model, bone_graph_distances(skeleton.tree),
                                        options.cut_threshold, margin_voxels * clean.grid.voxel_size);
     }
     vertex_normals(mesh);

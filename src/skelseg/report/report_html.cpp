@@ -1,5 +1,6 @@
 #include "skelseg/report/report_html.h"
 
+#include <cctype>
 #include <cstdio>
 #include <sstream>
 
