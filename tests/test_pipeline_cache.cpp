@@ -65,9 +65,14 @@ struct CachedToys {
     toys::register_toys(registry, square_version);
     pipeline = parse_pipeline(json::parse(kToyPipeline), "p.json", registry, kSources);
   }
-  PipelineResult run(const std::string& config = "null", std::map<std::string, double> list = default_list()) {
+  // read_all: every output is read before run_pipeline returns (the tests read them all),
+  // so a corrupt entry is found during the run; otherwise hits stay unread until asked.
+  PipelineResult run(const std::string& config = "null", std::map<std::string, double> list = default_list(),
+                     bool read_all = true) {
     RunSettings settings;
     settings.cache = &cache;
+    if (read_all)
+      for (const auto& node : pipeline.nodes) settings.read_before_return.push_back(node.id);
     return run_pipeline(pipeline, sources_with(std::move(list)),
                         resolve_stage_options(registry, json::parse(config), "config.json"), settings);
   }
@@ -234,6 +239,25 @@ TEST(PipelineCache, CorruptEntriesAreMissesThenRewritten) {
     // The entry was rewritten and is whole again.
     EXPECT_EQ(outcome(t.run())["c"], "hit") << what;
   }
+}
+
+// A hit is read only when its value is asked for: a corrupt entry that nothing reads costs
+// nothing, and one read after the run is still recomputed (never a wrong value).
+TEST(PipelineCache, HitsAreReadOnlyWhenNeeded) {
+  CachedToys t("cache_deferred");
+  PipelineResult first = t.run();
+  const fs::path data = t.cache.data_path(t.key_of(first, "c"));
+  std::string d = skelseg::testing::read_text(data);
+  d[0] ^= 0x01;
+  skelseg::testing::write_text(data, d);
+  toys::reset_calls();
+  PipelineResult res = t.run("null", default_list(), /*read_all=*/false);
+  EXPECT_EQ(outcome(res)["c"], "hit");  // d is a hit too, so nothing read c's data
+  EXPECT_EQ(toys::calls("square"), 0);
+  EXPECT_EQ(values(res), kTruth);       // reading c now finds the damage and recomputes it
+  EXPECT_EQ(toys::calls("square"), 1);
+  EXPECT_EQ(outcome(t.run())["c"], "hit");  // and the entry was rewritten whole
+  EXPECT_EQ(toys::calls("square"), 1);
 }
 
 TEST(PipelineCache, LoadReportsProblemsWithoutThrowing) {

@@ -61,7 +61,7 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
     if (stages.empty() || stages.back() != s["name"]) stages.push_back(s["name"]);
     bone_items += s["name"] == "distance" ? 1 : 0;
   }
-  EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "index", "radii",
+  EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "colors", "index", "radii",
                                               "distance", "segment", "mesh", "skin", "figures"}));
   EXPECT_EQ(bone_items, 17u);
 

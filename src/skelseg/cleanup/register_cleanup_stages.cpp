@@ -73,9 +73,54 @@ CleanVolume ArtifactTraits<CleanVolume>::deserialize(const std::string& bytes) {
   return v;
 }
 
+std::string ArtifactTraits<SurfaceColors>::serialize(const SurfaceColors& c) {
+  ByteWriter w("SKSCOL01");
+  w.json({{"grid", json_of(c.grid)},
+          {"colored", c.voxel.size()},
+          {"ground_observed", c.ground_observed.size()},
+          {"filled_observed_free", c.filled_observed_free.size()}});
+  w.array(c.voxel);
+  w.array(c.color);
+  w.array(c.weight);
+  w.array(c.ground_observed);
+  w.array(c.filled_observed_free);
+  return w.take();
+}
+
+SurfaceColors ArtifactTraits<SurfaceColors>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKSCOL01", "cache");
+  nlohmann::json h = r.json();
+  SurfaceColors c;
+  c.grid = volume_grid_of(h.at("grid"));
+  const size_t n = h.at("colored").get<size_t>();
+  c.voxel = r.array<int32_t>(n);
+  c.color = r.array<std::array<uint8_t, 3>>(n);
+  c.weight = r.array<float>(n);
+  c.ground_observed = r.array<int32_t>(h.at("ground_observed").get<size_t>());
+  c.filled_observed_free = r.array<int32_t>(h.at("filled_observed_free").get<size_t>());
+  r.finish();
+  return c;
+}
+
 void register_cleanup_stages(StageRegistry& registry) {
   registry.add_type<GroundPlane>();
   registry.add_type<CleanVolume>();
+  registry.add_type<SurfaceColors>();
+  {
+    Stage s;
+    s.name = "extract_surface_colors";
+    s.version = 1;
+    s.inputs = {{"tsdf", artifact_type<TsdfVolume>()}, {"clean", artifact_type<CleanVolume>()}};
+    s.output_type = artifact_type<SurfaceColors>();
+    s.run = [](const StageInputs& in, const nlohmann::json&, const std::string&, const StageContext&) {
+      SurfaceColors colors = extract_surface_colors(in.value<TsdfVolume>("tsdf"), in.value<CleanVolume>("clean"));
+      nlohmann::json counts = {{"colored_voxels", colors.voxel.size()},
+                               {"ground_observed", colors.ground_observed.size()},
+                               {"filled_observed_free", colors.filled_observed_free.size()}};
+      return StageResult{make_artifact(std::move(colors)), counts};
+    };
+    registry.add(std::move(s));
+  }
   {
     Stage s;
     s.name = "clean_volume";

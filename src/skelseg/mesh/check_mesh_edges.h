@@ -4,7 +4,7 @@
 // Out: MeshEdgeCheck: undirected edges; open edges (in one triangle only), edges in more
 //      than two triangles, and edges whose two triangles run the same way (misoriented).
 //      A closed, consistently wound mesh has all three zero; degenerate triangles (a
-//      vertex twice) are counted apart.
+//      vertex twice, or an index outside the vertices) are counted apart. Linear time.
 #pragma once
 
 #include <cstdint>

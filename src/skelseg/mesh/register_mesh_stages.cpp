@@ -52,13 +52,14 @@ void register_mesh_stages(StageRegistry& registry) {
   registry.add_type<Mesh>();
   Stage s;
   s.name = "mesh_with_cuts";
-  s.version = 3;  // 2: unreached voxels are left out; 3: vertex bones re-judged by the bone shapes
+  s.version = 4;  // 2: unreached voxels are left out; 3: vertex bones re-judged by the bone shapes;
+                  // 4: colours from surface_colors, not the whole TSDF (same values)
   s.options_section = "mesh";
   s.default_options = {{"cut_gap_voxels", MeshWithCutsOptions{}.cut_gap_voxels},
                        {"min_part_voxels", MeshWithCutsOptions{}.min_part_voxels},
                        {"bone_by_shape", true},
                        {"bone_by_shape_margin_voxels", 2.0}};
-  s.inputs = {{"clean", artifact_type<CleanVolume>()},       {"fuse", artifact_type<TsdfVolume>()},
+  s.inputs = {{"clean", artifact_type<CleanVolume>()},       {"colors", artifact_type<SurfaceColors>()},
               {"index", artifact_type<SolidIndex>()},        {"segment", artifact_type<Segmentation>()},
               {"skeleton", artifact_type<Skeleton3d>()},     {"frame", artifact_type<ModelFrame>()}};
   s.output_type = artifact_type<Mesh>();
@@ -71,6 +72,7 @@ void register_mesh_stages(StageRegistry& registry) {
     const double margin_voxels = j["bone_by_shape_margin_voxels"].number();
     if (!(margin_voxels >= 0)) throw InputError("config", "/mesh/bone_by_shape_margin_voxels", "must be at least 0");
     const CleanVolume& clean = in.value<CleanVolume>("clean");
+
     const Segmentation& segmentation = in.value<Segmentation>("segment");
     options.cut_threshold = segmentation.cut_threshold;
     const ModelFrame& frame = in.value<ModelFrame>("frame");
@@ -95,7 +97,7 @@ void register_mesh_stages(StageRegistry& registry) {
                                        options.cut_threshold, margin_voxels * clean.grid.voxel_size);
     }
     vertex_normals(mesh);
-    const size_t uncoloured = sample_fused_colors(in.value<TsdfVolume>("fuse"), frame.world_to_model, mesh);
+    const size_t uncoloured = sample_fused_colors(in.value<SurfaceColors>("colors"), frame.world_to_model, mesh);
     const MeshEdgeCheck edges = check_mesh_edges(mesh);
     if (!edges.watertight())
       throw InternalError("mesh_with_cuts produced a mesh that is not closed (" + std::to_string(edges.open_edges) +

@@ -5,16 +5,18 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <vector>
 
 #include "skelseg/core/error.h"
 
 namespace skelseg {
 
-size_t sample_fused_colors(const TsdfVolume& volume, const Eigen::Isometry3d& world_to_model, Mesh& mesh,
-                           const SampleColorOptions& options) {
-  const VolumeGrid& grid = volume.grid;
-  if (volume.color.size() != 3 * grid.count() || volume.color_weight.size() != grid.count())
-    throw InternalError("sample_fused_colors: the volume has no colour");
+namespace {
+
+// colour_at(dense index, rgb out) -> the voxel's colour weight (0: none).
+template <class ColourAt>
+size_t sample_colors(const VolumeGrid& grid, ColourAt colour_at, const Eigen::Isometry3d& world_to_model,
+                     Mesh& mesh, const SampleColorOptions& options) {
   const Eigen::Isometry3d model_to_world = world_to_model.inverse();
   const Eigen::Vector3i& dims = grid.dims;
   auto inside = [&](int i, int j, int k) {
@@ -31,29 +33,47 @@ size_t sample_fused_colors(const TsdfVolume& volume, const Eigen::Isometry3d& wo
       const int i = base.x() + (c & 1), j = base.y() + ((c >> 1) & 1), k = base.z() + ((c >> 2) & 1);
       if (!inside(i, j, k)) continue;
       const size_t idx = grid.index(i, j, k);
-      const double w = double(volume.color_weight[idx]) * ((c & 1) ? f.x() : 1 - f.x()) *
+      uint8_t rgb[3] = {0, 0, 0};
+      const double w = double(colour_at(idx, rgb)) * ((c & 1) ? f.x() : 1 - f.x()) *
                        ((c & 2) ? f.y() : 1 - f.y()) * ((c & 4) ? f.z() : 1 - f.z());
       if (!(w > 0)) continue;
-      for (int ch = 0; ch < 3; ++ch) sum[ch] += w * volume.color[3 * idx + ch];
+      for (int ch = 0; ch < 3; ++ch) sum[ch] += w * rgb[ch];
       total += w;
     }
     if (total <= 0) {
+      // The nearest coloured voxel (ties: the first in (k, j, i) scan order of the cube),
+      // searched in shells of growing Chebyshev radius around the rounded position: a
+      // voxel in shell s lies at least s - 0.5 from x, so the search stops once the best
+      // is nearer than the next shell can be (cut-sheet vertices inside the solid all
+      // come here; the whole cube cost more than the meshing).
       const Eigen::Vector3i centre = x.array().round().cast<int>();
       double best = 0;
+      Eigen::Vector3i best_offset(0, 0, 0);
+      auto earlier = [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+        return a.z() != b.z() ? a.z() < b.z() : a.y() != b.y() ? a.y() < b.y() : a.x() < b.x();
+      };
       const int r = options.search_voxels;
-      for (int dk = -r; dk <= r; ++dk)
-        for (int dj = -r; dj <= r; ++dj)
-          for (int di = -r; di <= r; ++di) {
-            const int i = centre.x() + di, j = centre.y() + dj, k = centre.z() + dk;
-            if (!inside(i, j, k)) continue;
-            const size_t idx = grid.index(i, j, k);
-            if (!(volume.color_weight[idx] > 0)) continue;
-            const double d = (Eigen::Vector3d(i, j, k) - x).squaredNorm();
-            if (total > 0 && d >= best) continue;
-            best = d;
-            total = 1;
-            for (int ch = 0; ch < 3; ++ch) sum[ch] = volume.color[3 * idx + ch];
+      for (int shell = 0; shell <= r; ++shell) {
+        for (int dk = -shell; dk <= shell; ++dk)
+          for (int dj = -shell; dj <= shell; ++dj) {
+            const bool face = std::abs(dk) == shell || std::abs(dj) == shell;
+            for (int di = -shell; di <= shell; di += face || shell == 0 ? 1 : 2 * shell) {
+              const int i = centre.x() + di, j = centre.y() + dj, k = centre.z() + dk;
+              if (!inside(i, j, k)) continue;
+              const size_t idx = grid.index(i, j, k);
+              uint8_t rgb[3] = {0, 0, 0};
+              if (!(colour_at(idx, rgb) > 0)) continue;
+              const double d = (Eigen::Vector3d(i, j, k) - x).squaredNorm();
+              const Eigen::Vector3i offset(di, dj, dk);
+              if (total > 0 && (d > best || (d == best && !earlier(offset, best_offset)))) continue;
+              best = d;
+              best_offset = offset;
+              total = 1;
+              for (int ch = 0; ch < 3; ++ch) sum[ch] = rgb[ch];
+            }
           }
+        if (total > 0 && best < (shell + 0.5) * (shell + 0.5)) break;
+      }
     }
     if (total <= 0) {
       mesh.colors[v] = options.fallback;
@@ -64,6 +84,39 @@ size_t sample_fused_colors(const TsdfVolume& volume, const Eigen::Isometry3d& wo
       mesh.colors[v][ch] = uint8_t(std::lround(std::clamp(sum[ch] / total, 0.0, 255.0)));
   });
   return fallbacks.load();
+}
+
+}  // namespace
+
+size_t sample_fused_colors(const TsdfVolume& volume, const Eigen::Isometry3d& world_to_model, Mesh& mesh,
+                           const SampleColorOptions& options) {
+  if (volume.color.size() != 3 * volume.grid.count() || volume.color_weight.size() != volume.grid.count())
+    throw InternalError("sample_fused_colors: the volume has no colour");
+  auto colour_at = [&](size_t idx, uint8_t* rgb) {
+    const float w = volume.color_weight[idx];
+    if (w > 0)
+      for (int ch = 0; ch < 3; ++ch) rgb[ch] = volume.color[3 * idx + ch];
+    return w;
+  };
+  return sample_colors(volume.grid, colour_at, world_to_model, mesh, options);
+}
+
+size_t sample_fused_colors(const SurfaceColors& colors, const Eigen::Isometry3d& world_to_model, Mesh& mesh,
+                           const SampleColorOptions& options) {
+  if (colors.color.size() != colors.voxel.size() || colors.weight.size() != colors.voxel.size())
+    throw InternalError("sample_fused_colors: surface colours of mismatched sizes");
+  // A dense map from voxel to entry (4 bytes a voxel, a few ms to build): the lookups
+  // (8 per vertex, up to 343 for a cut-sheet vertex's nearest-colour search) then cost
+  // what the TSDF's own arrays cost.
+  std::vector<int32_t> entry_of(colors.grid.count(), -1);
+  for (size_t e = 0; e < colors.voxel.size(); ++e) entry_of[size_t(colors.voxel[e])] = int32_t(e);
+  auto colour_at = [&](size_t idx, uint8_t* rgb) {
+    const int32_t e = entry_of[idx];
+    if (e < 0) return 0.0f;
+    for (int ch = 0; ch < 3; ++ch) rgb[ch] = colors.color[size_t(e)][ch];
+    return colors.weight[size_t(e)];
+  };
+  return sample_colors(colors.grid, colour_at, world_to_model, mesh, options);
 }
 
 }  // namespace skelseg

@@ -1,6 +1,7 @@
 // The fused colour at each mesh vertex.
 //
-// In : the fused TsdfVolume (colour and colour weight per voxel), world_to_model, the
+// In : the fused TsdfVolume (colour and colour weight per voxel) or the colours kept near
+//      the surface (SurfaceColors), world_to_model, the
 //      mesh positions (model frame, m).
 // Out: mesh.colors: the trilinear blend of the 8 voxels around the vertex, each weighted
 //      by its colour weight, so never-coloured voxels (weight 0) add nothing; where none of
@@ -12,6 +13,7 @@
 #include <array>
 #include <cstdint>
 
+#include "skelseg/cleanup/extract_surface_colors.h"
 #include "skelseg/core/mesh.h"
 #include "skelseg/core/volume.h"
 
@@ -23,6 +25,10 @@ struct SampleColorOptions {
 };
 
 size_t sample_fused_colors(const TsdfVolume& volume, const Eigen::Isometry3d& world_to_model, Mesh& mesh,
+                           const SampleColorOptions& options = {});
+// The same from the colours kept near the surface (extract_surface_colors.h): equal
+// results for vertices on the clean surface, without the whole TSDF.
+size_t sample_fused_colors(const SurfaceColors& colors, const Eigen::Isometry3d& world_to_model, Mesh& mesh,
                            const SampleColorOptions& options = {});
 
 }  // namespace skelseg

@@ -45,6 +45,9 @@ class Artifact {
   const std::string& digest_with(const std::string& serialized) const;
   // Digest of the part of this artifact that item `item` of a fan-out stage reads.
   virtual std::string digest_for(const std::string& item) const;
+  // The artifact holding the value: itself, except for a cache hit not read yet
+  // (run_pipeline's deferred hits), which reads its entry on first call.
+  virtual const Artifact& resolved() const { return *this; }
 
  protected:
   // `digest` empty: computed when first asked for.
@@ -142,7 +145,7 @@ std::shared_ptr<const ValueArtifact<T>> make_artifact(T value) {
 // The value inside an artifact; InternalError when the artifact holds another type.
 template <class T>
 const T& value_of(const Artifact& artifact) {
-  auto* typed = dynamic_cast<const ValueArtifact<T>*>(&artifact);
+  auto* typed = dynamic_cast<const ValueArtifact<T>*>(&artifact.resolved());
   if (!typed) {
     throw InternalError("expected an artifact of type '" + artifact_type<T>() + "', got '" +
                         artifact.type() + "'");

@@ -62,15 +62,29 @@ bool fsync_directory(const fs::path& dir) {
   return ok;
 }
 
-// Reads a whole file; false when it cannot be opened or read.
+// Reads a whole file into `out` with one allocation and one copy (a cached TSDF is tens
+// of MB: growing a stream buffer and copying it out cost a third of a warm rerun);
+// false when it cannot be opened or read whole.
 bool read_file(const fs::path& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) return false;
-  out = s.str();
-  return true;
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || st.st_size < 0) {
+    ::close(fd);
+    return false;
+  }
+  out.resize(static_cast<size_t>(st.st_size));
+  size_t done = 0;
+  while (done < out.size()) {
+    ssize_t n = ::read(fd, out.data() + done, out.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
+  }
+  char extra;
+  const bool whole = done == out.size() && ::read(fd, &extra, 1) == 0;  // not grown meanwhile
+  ::close(fd);
+  return whole;
 }
 
 }  // namespace
@@ -189,7 +203,7 @@ bool StageCache::store(const std::string& key, const CacheEntry& entry) const {
   return write_atomically(manifest_path(key), manifest.dump(1) + "\n");
 }
 
-CacheLookup StageCache::load(const std::string& key) const {
+CacheLookup StageCache::load(const std::string& key, bool with_data) const {
   CacheLookup out;
   auto corrupt = [&](const std::string& why) {
     out.status = CacheLookup::Status::corrupt;
@@ -212,19 +226,41 @@ CacheLookup StageCache::load(const std::string& key) const {
     return corrupt("manifest unparsable");
   }
   if (m["key"] != key) return corrupt("manifest names another key");
-  if (!read_file(dpath, out.entry.data)) return corrupt("data missing");
-  if (out.entry.data.size() != m["data_size"].get<uint64_t>()) {
-    return corrupt("data size " + std::to_string(out.entry.data.size()) + " != manifest's " +
-                   std::to_string(m["data_size"].get<uint64_t>()));
-  }
-  if (digest_of(out.entry.data) != m["data_digest"].get<std::string>()) return corrupt("data digest mismatch");
   out.entry.type = m["type"];
   out.entry.output_digest = m["output_digest"];
+  out.entry.data_digest = m["data_digest"];
+  out.entry.data_size = m["data_size"].get<uint64_t>();
   out.entry.counts = m["counts"];
   out.entry.stage = m.value("stage", "");
   out.entry.item = m.value("item", "");
+  if (with_data) {
+    std::string problem;
+    if (!load_data(key, out.entry, problem)) return corrupt(problem);
+  } else {
+    const auto size = fs::file_size(dpath, ec);
+    if (ec) return corrupt("data missing");
+    if (size != out.entry.data_size) {
+      return corrupt("data size " + std::to_string(size) + " != manifest's " + std::to_string(out.entry.data_size));
+    }
+  }
   out.status = CacheLookup::Status::hit;
   return out;
+}
+
+bool StageCache::load_data(const std::string& key, CacheEntry& entry, std::string& problem) const {
+  if (!read_file(data_path(key), entry.data)) {
+    problem = "data missing";
+    return false;
+  }
+  if (entry.data.size() != entry.data_size) {
+    problem = "data size " + std::to_string(entry.data.size()) + " != manifest's " + std::to_string(entry.data_size);
+    return false;
+  }
+  if (digest_of(entry.data) != entry.data_digest) {
+    problem = "data digest mismatch";
+    return false;
+  }
+  return true;
 }
 
 nlohmann::json StageCache::previous(const std::string& scope, const std::string& node,

@@ -51,7 +51,9 @@ struct CacheEntry {
   nlohmann::json counts = nlohmann::json::object();
   std::string stage;          // informational
   std::string item;
-  std::string data;           // serialized artifact
+  std::string data;           // serialized artifact (empty until loaded: see StageCache::load)
+  std::string data_digest;    // the manifest's digest of `data`
+  uint64_t data_size = 0;     // the manifest's size of `data`
 };
 
 struct CacheLookup {
@@ -69,7 +71,12 @@ class StageCache {
 
   const std::filesystem::path& dir() const { return dir_; }
 
-  CacheLookup load(const std::string& key) const;
+  // with_data false: reads and checks only the manifest (and the data file's size), for
+  // a hit whose artifact may never be needed; load_data() fetches and checks it later.
+  CacheLookup load(const std::string& key, bool with_data = true) const;
+  // Reads entry.data of a manifest loaded by load(key, false) and checks its size and
+  // digest; false with `problem` set ("data missing", "data digest mismatch", ...).
+  bool load_data(const std::string& key, CacheEntry& entry, std::string& problem) const;
   // Commits an entry; false (and a warning in the log) when the disk refuses: a failed
   // store costs only a recomputation later.
   bool store(const std::string& key, const CacheEntry& entry) const;

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <mutex>
 
 namespace skelseg {
@@ -49,6 +50,70 @@ void check_result(StageResult& result, const Stage& stage, const std::string& id
   }
 }
 
+// Runs the stage and, with a cache, stores its output under key_hex (counts and the
+// stored digest are reported when asked for).
+ArtifactPtr compute_stage(const Stage& stage, const std::string& id, const StageInputs& inputs,
+                          const nlohmann::json& options, const std::string& item, const StageCache* cache,
+                          const std::string& key_hex, const std::atomic<bool>* cancelled,
+                          nlohmann::json* counts = nullptr, std::string* stored_digest = nullptr) {
+  StageResult result;
+  try {
+    StageContext context(id, item, cancelled);
+    result = stage.run(inputs, options, item, context);
+  } catch (...) {
+    rethrow_in_stage(id, item);
+  }
+  check_result(result, stage, id, item);
+  if (cache) {
+    CacheEntry entry;
+    entry.data = result.output->serialize();
+    entry.output_digest = result.output->digest_with(entry.data);
+    entry.type = stage.output_type;
+    entry.counts = result.counts;
+    entry.stage = stage.name;
+    entry.item = item;
+    cache->store(key_hex, entry);
+    if (stored_digest) *stored_digest = entry.output_digest;
+  }
+  if (counts) *counts = result.counts;
+  return result.output;
+}
+
+// What became of a deferred hit's read: set when its entry proved corrupt and the
+// stage was recomputed, so the run's record can say so.
+struct DeferredOutcome {
+  std::mutex mutex;
+  bool recomputed = false;
+  std::string problem;
+};
+
+// A cache hit whose data is read only when something asks for the value (a consumer
+// that missed, a job output): an edit rerun then never reads the fused TSDF or other
+// big upstream artifacts its misses do not use. The digest comes from the manifest, so
+// consumers' keys need no read. `load` reads and checks the entry, recomputing the stage
+// when the data turns out missing or corrupt. Per-item digests (fan-out keys) need the
+// value: the skeleton's slices are the only ones, and it is small.
+class DeferredHit final : public Artifact {
+ public:
+  using Load = std::function<ArtifactPtr()>;
+  DeferredHit(std::string type, std::string digest, Load load)
+      : Artifact(std::move(type), std::move(digest)), load_(std::move(load)) {}
+  std::string serialize() const override { return resolved().serialize(); }
+  std::string digest_for(const std::string& item) const override { return resolved().digest_for(item); }
+  const Artifact& resolved() const override {
+    std::call_once(once_, [this] {
+      value_ = load_();
+      load_ = nullptr;  // releases the inputs it kept for a recomputation
+    });
+    return *value_;
+  }
+
+ private:
+  mutable Load load_;
+  mutable std::once_flag once_;
+  mutable ArtifactPtr value_;
+};
+
 class Runner {
  public:
   Runner(const Pipeline& pipeline, const ArtifactMap& sources, const StageOptions& options,
@@ -87,6 +152,29 @@ class Runner {
       group_.wait();
     });
     if (error_) std::rethrow_exception(error_);
+    // Outputs the caller will read are read now, so a corrupt entry among them is found
+    // (and recomputed) while its record can still say so.
+    arena.execute([&] {
+      for (const std::string& id : settings_.read_before_return)
+        for (size_t i = 0; i < nodes_.size(); ++i)
+          if (pipeline_.nodes[i].id == id && nodes_[i].output) {
+            try {
+              if (auto* c = dynamic_cast<const CollectionArtifact*>(nodes_[i].output.get())) {
+                for (const auto& name : c->items()) c->at(name).resolved();
+              } else {
+                nodes_[i].output->resolved();
+              }
+            } catch (...) {
+              rethrow_in_stage(id, "");
+            }
+          }
+    });
+    for (auto& [record, outcome] : deferred_) {
+      std::lock_guard<std::mutex> lock(outcome->mutex);
+      if (!outcome->recomputed) continue;
+      record->hit = false;
+      record->why = "corrupt";
+    }
     PipelineResult result;
     for (size_t i = 0; i < nodes_.size(); ++i) {
       result.outputs[pipeline_.nodes[i].id] = nodes_[i].output;
@@ -198,27 +286,48 @@ class Runner {
       }
       key_hex = key.hex();
       record.key = key_hex;
-      CacheLookup found = cache->load(key_hex);
+      CacheLookup found = cache->load(key_hex, /*with_data=*/false);
+      if (found.status == CacheLookup::Status::hit && found.entry.type != stage.output_type) {
+        found.status = CacheLookup::Status::corrupt;
+        found.problem = "entry holds type '" + found.entry.type + "'";
+      }
       if (found.status == CacheLookup::Status::hit) {
-        ArtifactPtr artifact;
-        try {
-          if (found.entry.type != stage.output_type) {
-            throw InternalError("entry holds type '" + found.entry.type + "'");
+        cache->remember(settings_.cache_scope, node.id, item, key);
+        record.hit = true;
+        record.counts = found.entry.counts;
+        record.output_digest = found.entry.output_digest;
+        record.wall_s = seconds();
+        emit(StageEvent::Kind::finished, node.id, item, &record);
+        // The closure outlives the runner (job outputs are read after the run): it keeps
+        // copies of everything it uses.
+        auto outcome = std::make_shared<DeferredOutcome>();
+        {
+          std::lock_guard<std::mutex> lock(deferred_mutex_);
+          deferred_.push_back({&record, outcome});
+        }
+        auto load = [stage_ptr = node.stage, id = node.id, deserialize = node.deserialize, cache_copy = *cache,
+                     inputs, options, item, key_hex, outcome, entry = std::move(found.entry)]() mutable {
+          std::string problem;
+          if (cache_copy.load_data(key_hex, entry, problem)) {
+            try {
+              ArtifactPtr value = deserialize(entry.data, entry.output_digest);
+              entry.data.clear();
+              entry.data.shrink_to_fit();
+              return value;
+            } catch (const std::exception& e) {
+              problem = std::string("cannot be read back: ") + e.what();
+            }
           }
-          artifact = node.deserialize(found.entry.data, found.entry.output_digest);
-        } catch (const std::exception& e) {
-          found.status = CacheLookup::Status::corrupt;
-          found.problem = std::string("cannot be read back: ") + e.what();
-        }
-        if (artifact) {
-          cache->remember(settings_.cache_scope, node.id, item, key);
-          record.hit = true;
-          record.counts = found.entry.counts;
-          record.output_digest = artifact->digest();
-          record.wall_s = seconds();
-          emit(StageEvent::Kind::finished, node.id, item, &record);
-          return artifact;
-        }
+          spdlog::warn("cache entry {} of {} is corrupt ({}); recomputing", key_hex, where(id, item), problem);
+          static const std::atomic<bool> never_cancelled{false};
+          ArtifactPtr value =
+              compute_stage(*stage_ptr, id, inputs, options, item, &cache_copy, key_hex, &never_cancelled);
+          std::lock_guard<std::mutex> lock(outcome->mutex);
+          outcome->recomputed = true;
+          outcome->problem = problem;
+          return value;
+        };
+        return std::make_shared<const DeferredHit>(stage.output_type, record.output_digest, std::move(load));
       }
       if (found.status == CacheLookup::Status::corrupt) {
         spdlog::warn("cache entry {} of {} is corrupt ({}); recomputing", key_hex, where(node.id, item),
@@ -231,30 +340,13 @@ class Runner {
       record.why = "no cache";
     }
 
-    StageResult result;
-    try {
-      StageContext context(node.id, item, &cancelled_);
-      result = stage.run(inputs, options, item, context);
-    } catch (...) {
-      rethrow_in_stage(node.id, item);
-    }
-    check_result(result, stage, node.id, item);
-    if (cache) {
-      CacheEntry entry;
-      entry.data = result.output->serialize();
-      entry.output_digest = result.output->digest_with(entry.data);
-      entry.type = stage.output_type;
-      entry.counts = result.counts;
-      entry.stage = stage.name;
-      entry.item = item;
-      cache->store(key_hex, entry);
-      cache->remember(settings_.cache_scope, node.id, item, key);
-      record.output_digest = entry.output_digest;
-    }
-    record.counts = result.counts;
+    record.output_digest.clear();
+    ArtifactPtr output = compute_stage(stage, node.id, inputs, options, item, cache, key_hex, &cancelled_,
+                                       &record.counts, &record.output_digest);
+    if (cache) cache->remember(settings_.cache_scope, node.id, item, key);
     record.wall_s = seconds();
     emit(StageEvent::Kind::finished, node.id, item, &record);
-    return result.output;
+    return output;
   }
 
   const Pipeline& pipeline_;
@@ -266,6 +358,8 @@ class Runner {
   std::atomic<bool> cancelled_{false};
   std::mutex error_mutex_, event_mutex_;
   std::exception_ptr error_;
+  std::vector<std::pair<StageRecord*, std::shared_ptr<DeferredOutcome>>> deferred_;  // appended under deferred_mutex_
+  std::mutex deferred_mutex_;
 };
 
 }  // namespace

@@ -41,6 +41,12 @@ struct RunSettings {
   const StageCache* cache = nullptr;  // null: nothing cached, every run a miss "no cache"
   std::string cache_scope;            // separates the "why" index of different jobs (e.g. the scan's name)
   int threads = 0;                    // 0: TBB's default
+  // Node ids whose outputs the caller will read. A cache hit is not read from disk until
+  // its value is needed (a consumer that missed, or the caller); these are read before
+  // run_pipeline returns, so a corrupt entry among them is recomputed and its record
+  // says "corrupt". A hit read later that proves corrupt is recomputed too, with a
+  // warning in the log, but its record (already returned) still says "hit".
+  std::vector<std::string> read_before_return;
   // Called on every stage (item) start and finish, never concurrently with itself.
   std::function<void(const StageEvent&)> on_event;
 };

@@ -48,12 +48,12 @@ void register_report_stages(StageRegistry& registry) {
   registry.add_type<ReportFigures>();
   Stage s;
   s.name = "report_figures";
-  s.version = 1;
+  s.version = 2;  // 2: removed voxels from surface_colors, not the whole TSDF (same pictures)
   s.options_section = "report";
   s.default_options = {{"image_size", ReportFigureOptions{}.image_size},
                        {"node_frames", ReportFigureOptions{}.node_frames}};
   s.inputs = {{"rig", artifact_type<Rig>()},           {"clean", artifact_type<CleanVolume>()},
-              {"fuse", artifact_type<TsdfVolume>()},   {"index", artifact_type<SolidIndex>()},
+              {"colors", artifact_type<SurfaceColors>()}, {"index", artifact_type<SolidIndex>()},
               {"segment", artifact_type<Segmentation>()}, {"scan", artifact_type<Scan>()},
               {"annotations", artifact_type<Annotations>()}, {"skeleton", artifact_type<Skeleton3d>()},
               {"frame", artifact_type<ModelFrame>()}};
@@ -64,7 +64,7 @@ void register_report_stages(StageRegistry& registry) {
     options.image_size = int(j["image_size"].integer_in(64, 4096));
     options.node_frames = int(j["node_frames"].integer_in(0, 64));
     const ReportFigureInputs inputs{in.value<Rig>("rig"),           in.value<CleanVolume>("clean"),
-                                    in.value<TsdfVolume>("fuse"),   in.value<SolidIndex>("index"),
+                                    in.value<SurfaceColors>("colors"), in.value<SolidIndex>("index"),
                                     in.value<Segmentation>("segment"), in.value<Scan>("scan"),
                                     in.value<Annotations>("annotations"), in.value<Skeleton3d>("skeleton"),
                                     in.value<ModelFrame>("frame").world_to_model};

@@ -100,18 +100,12 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
     s.title = "Removed and cut voxels";
     s.intro = "Drawn through the surface (x-ray) over the mesh in grey.";
     const VolumeGrid& grid = in.clean.grid;
-    if (!(in.tsdf.grid == grid) || !(in.index.grid == grid))
+    if (!(in.colors.grid == grid) || !(in.index.grid == grid))
       throw InternalError("render_report_figures: the volumes' grids differ");
     const std::vector<std::array<uint8_t, 3>> grey(mesh.positions.size(), {205, 205, 205});
     std::vector<uint8_t> ground(grid.count(), 0), artefacts(grid.count(), 0), cut(grid.count(), 0);
-    for (int k = 0; k < grid.dims.z(); ++k)
-      for (int j = 0; j < grid.dims.y(); ++j)
-        for (int i = 0; i < grid.dims.x(); ++i) {
-          const size_t v = grid.index(i, j, k);
-          const bool observed = in.tsdf.weight[v] > 0;
-          ground[v] = j < in.clean.ground_layers && observed && in.tsdf.tsdf[v] < 0;
-          artefacts[v] = in.clean.solid[v] && observed && in.tsdf.tsdf[v] >= 0;
-        }
+    for (int32_t v : in.colors.ground_observed) ground[size_t(v)] = 1;
+    for (int32_t v : in.colors.filled_observed_free) artefacts[size_t(v)] = 1;
     for (int32_t id = 0; id < in.index.size(); ++id)
       if (in.segmentation.cut_mask[size_t(id)] != 0) cut[size_t(in.index.dense[size_t(id)])] = 1;
     struct Layer {

@@ -1,7 +1,8 @@
 // The pictures of report.html (issue 5 item 4), rendered by the project's software
 // rasteriser (render/render_mesh.h) into PNG.
 //
-// In : the job's rig (separated mesh, joints, skin), cleaned volume, fused TSDF, solid
+// In : the job's rig (separated mesh, joints, skin), cleaned volume, surface colours (its
+//      removed observed voxels: cleanup/extract_surface_colors.h), solid
 //      index, segmentation, scan, annotations, 3D skeleton (world) and world_to_model.
 // Out: the report's figure sections, in page order:
 //   1. "Mesh coloured by bone": front, side and top views, and a legend of bone colours.
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "skelseg/cleanup/clean_volume.h"
+#include "skelseg/cleanup/extract_surface_colors.h"
 #include "skelseg/core/annotations.h"
 #include "skelseg/core/rig.h"
 #include "skelseg/core/scan.h"
@@ -39,7 +41,7 @@ struct ReportFigureOptions {
 struct ReportFigureInputs {
   const Rig& rig;
   const CleanVolume& clean;
-  const TsdfVolume& tsdf;
+  const SurfaceColors& colors;
   const SolidIndex& index;
   const Segmentation& segmentation;
   const Scan& scan;
