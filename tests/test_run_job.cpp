@@ -58,7 +58,7 @@ class RunJob : public ::testing::Test {
   static CommandResult run(const fs::path& out, std::vector<std::string> extra = {},
                            const fs::path& scan = scan_, const fs::path& annotations = annotations_) {
     std::vector<std::string> args = {"run", "--scan", scan.string(), "--annotations", annotations.string(),
-                                     "--out", out.string()};
+                                     "--out", out.string(), "--write-volume"};
     args.insert(args.end(), extra.begin(), extra.end());
     if (std::find(extra.begin(), extra.end(), "--config") == extra.end()) {
       args.insert(args.end(), {"--config", small_config_.string()});

@@ -80,6 +80,8 @@ void add_synth(CLI::App& app, int* result) {
   sub->add_option("--height", opts->height, "Image height (px)")->capture_default_str();
   sub->add_option("--tilt-deg", opts->tilt_deg, "Tilt of the world frame against the model frame (degrees)")
       ->capture_default_str();
+  sub->add_option("--girth", opts->girth, "Humanoid only: body and limb thickness factor, (0.5, 2]")
+      ->capture_default_str();
   sub->add_option("--click-noise-px", opts->click_noise_px, "Annotation click noise (px, std dev)")
       ->capture_default_str();
   sub->add_flag("--no-noise", *no_noise, "Exact depth (only the 1 mm quantisation)");
@@ -124,6 +126,8 @@ void add_run(CLI::App& app, int* result) {
   sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
   sub->add_option("--cache", *cache, "Stage cache folder (must exist; may be shared by many jobs and hosts)");
   sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
+  auto write_volume = std::make_shared<bool>(false);
+  sub->add_flag("--write-volume", *write_volume, "Also write <name>.tsdf.vdb, the fused TSDF (OpenVDB)");
   sub->callback([=] {
     *result = guarded([=] {
       spec->scan = *scan;
@@ -132,6 +136,7 @@ void add_run(CLI::App& app, int* result) {
       if (!config->empty()) spec->config = fs::path(*config);
       if (!cache->empty()) spec->cache = fs::path(*cache);
       if (!pipeline->empty()) spec->pipeline = fs::path(*pipeline);
+      spec->write_volume = *write_volume;
       JobResult r = run_job(*spec);
       for (const auto& [kind, path] : r.outputs) std::cout << kind << "\t" << path.string() << "\n";
       return kExitOk;

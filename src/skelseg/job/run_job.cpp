@@ -171,6 +171,8 @@ JobResult run_job(const JobSpec& spec) {
   RunSettings settings;
   settings.cache = cache ? &*cache : nullptr;
   settings.cache_scope = scan.name;
+  for (const auto& [kind, id] : pipeline.outputs)
+    if (kind != "tsdf_vdb" || spec.write_volume) settings.read_before_return.push_back(id);
   settings.on_event = [](const StageEvent& e) {
     if (e.kind == StageEvent::Kind::started) {
       log_event(LogLevel::kDebug, "stage_started", "stage " + e.id + (e.item.empty() ? "" : " [" + e.item + "]") + " started",
@@ -192,6 +194,7 @@ JobResult run_job(const JobSpec& spec) {
   const ReportFigures* html_figures = nullptr;
   nlohmann::json write_s = nlohmann::json::object();  // seconds spent writing each output file
   for (const auto& [kind, id] : pipeline.outputs) {
+    if (kind == "tsdf_vdb" && !spec.write_volume) continue;
     std::string file = output_file_name(kind, scan.name);
     const ArtifactPtr& artifact = result.outputs.at(id);
     if (file.empty()) {

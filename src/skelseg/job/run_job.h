@@ -25,6 +25,10 @@ struct JobSpec {
   std::optional<std::filesystem::path> config;    // options JSON (configs/default.json's shape)
   std::optional<std::filesystem::path> cache;     // stage cache folder (must exist)
   std::optional<std::filesystem::path> pipeline;  // pipeline JSON; default: the built-in scan_to_rig
+  // Also write the pipeline's tsdf_vdb output (<name>.tsdf.vdb, the fused volume). Off by
+  // default: the file is not part of a job's outputs (FORMATS.md section 3), and writing
+  // it makes every cached rerun read the whole TSDF back (0.8 s of a 2 s warm rerun).
+  bool write_volume = false;
 };
 
 struct JobResult {
