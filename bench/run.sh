@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
 # run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
-# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh] [export]
+# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh] [export] [rerun]
 # Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
 totals=()
-[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export)
+[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export rerun)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
@@ -37,6 +37,12 @@ print(f"fusion {m2['width']}x{m2['height']} into {m2['resolution']}^3, {m2['fram
       f"speed-up vs Open3D's fastest: {fast / m2['ms_per_frame']:.2f}x")
 PY
       done
+      ;;
+    rerun)
+      # One-node edit (l_elbow radius x1.1) against a cold run, in process, on the 265k-voxel
+      # humanoid (issue 6 item 1: at most 0.1 s and 10% of the cold run); no peer (the
+      # paper's prototype took 10-20 s per edit).
+      "$build/bench_rerun_edit" 1.55 2 "$work/rerun"
       ;;
     export)
       # Both formats for a 50k-vertex, 18-joint rig; no peer (issue 5 item 7: < 100 ms).

@@ -12,7 +12,13 @@
 // Diagnosis knobs (environment): SKELSEG_SEED=N (toy seed, default 3), SKELSEG_EXACT=1
 // (no depth or click noise), SKELSEG_VOXELS=1 (print the segmentation's own accuracy on
 // all and shell voxels, and the vertices' against the truth at their own voxel),
-// SKELSEG_CONTACTS=1 (print every far-bone pair of vertices within a voxel).
+// SKELSEG_CONTACTS=1 (print every far-bone pair of vertices within a voxel),
+// SKELSEG_WORST=N (print the N most frequent truth/got bone pairs, default 6),
+// SKELSEG_DUMP=PREFIX (write PREFIX<toy>.csv: model position, nearest sample's label,
+// nearest primitive's label, our label, distance to that sample, per vertex).
+// The truth is drawn dense (1e6 candidate samples, ~0.3 mm apart): with the default 6e4
+// the nearest sample's label disagreed with the nearest primitive's on 4% of vertices
+// near part boundaries, a noise floor under the 97%; now 2%.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -105,6 +111,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   int64_t correct = 0, correct_primitive = 0;
   double distance = 0;
   std::map<std::string, int> wrong;
+  FILE* dump = std::getenv("SKELSEG_DUMP") ? std::fopen((std::string(std::getenv("SKELSEG_DUMP")) + run.truth.toy + ".csv").c_str(), "w") : nullptr;
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     const Eigen::Vector3d w = model_to_world * mesh.positions[v].cast<double>();
     distance += std::abs(run.truth.distance_to_surface(w));
@@ -112,6 +119,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
     const int label = s < 0 ? -1 : run.truth.surface_labels[size_t(s)];
     const int mine = mesh.bone[v] < 0 ? -2 : truth_label_of_bone[size_t(mesh.bone[v])];
     correct_primitive += mine == run.truth.label_at(w);
+    if (dump) std::fprintf(dump, "%f,%f,%f,%d,%d,%d,%f\n", mesh.positions[v].x(), mesh.positions[v].y(), mesh.positions[v].z(), label, run.truth.label_at(w), mine, s < 0 ? -1.0 : (run.truth.surface_points[size_t(s)].cast<double>() - w).norm());
     if (mine == label) {
       ++correct;
     } else if (label >= 0) {
@@ -119,6 +127,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
               (mesh.bone[v] < 0 ? std::string("none") : run.tree.bone_name(bones[size_t(mesh.bone[v])]))];
     }
   }
+  if (dump) std::fclose(dump);
   const double accuracy = double(correct) / double(mesh.positions.size());
   const double mean_distance = distance / double(mesh.positions.size());
   std::printf("%s: %zu vertices, %zu triangles, label accuracy %.2f%% (by nearest primitive %.2f%%), "
@@ -128,7 +137,8 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   std::vector<std::pair<int, std::string>> worst;
   for (const auto& [what, n] : wrong) worst.push_back({n, what});
   std::sort(worst.rbegin(), worst.rend());
-  for (size_t i = 0; i < worst.size() && i < 6; ++i) std::printf("  %6d %s\n", worst[i].first, worst[i].second.c_str());
+  const size_t shown = std::getenv("SKELSEG_WORST") ? size_t(std::atoi(std::getenv("SKELSEG_WORST"))) : 6;
+  for (size_t i = 0; i < worst.size() && i < shown; ++i) std::printf("  %6d %s\n", worst[i].first, worst[i].second.c_str());
   EXPECT_GE(accuracy, min_accuracy);
   EXPECT_LT(mean_distance, voxel);
 
@@ -216,6 +226,7 @@ SynthOptions scan_options(const std::string& toy, double tilt) {
   o.cameras = 24;
   o.rings = 2;
   o.tilt_deg = tilt;
+  o.surface_candidates = 1000000;
   if (std::getenv("SKELSEG_EXACT")) { o.click_noise_px = 0; o.noise = false; }
   return o;
 }

@@ -51,6 +51,10 @@ void check_options(const SynthOptions& o) {
   check_range("width", o.width, 32, 4096);
   check_range("height", o.height, 32, 4096);
   check_range("tilt_deg", o.tilt_deg, 0.0, 45.0);
+  if (!(o.girth > 0.5 && o.girth <= 2.0))
+    throw InputError("synth options", "girth", "must lie in (0.5, 2], got " + std::to_string(o.girth));
+  if (o.girth != 1.0 && o.toy != "humanoid")
+    throw InputError("synth options", "girth", "only the humanoid has a girth option");
   check_range("depth_sigma_at_half_m", o.depth_sigma_at_half_m, 0.0, 0.01);
   check_range("click_noise_px", o.click_noise_px, 0.0, 5.0);
   check_range("ground_click_frames", o.ground_click_frames, 2, 8);
@@ -98,7 +102,7 @@ std::string frame_file(int i) {
 
 SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   check_options(o);
-  const ToyModel model = make_toy_model(o.toy, o.seed);
+  const ToyModel model = make_toy_model(o.toy, o.seed, o.girth);
   const Eigen::Isometry3d model_to_world = make_model_to_world(o.seed, o.tilt_deg);
   const std::string name = "synth_" + o.toy + "_s" + std::to_string(o.seed);
 

@@ -28,6 +28,8 @@ struct SynthOptions {
   int rings = 3;                 // 2..3 elevations (see ring_cameras.h)
   int width = 640, height = 480; // 32..4096 px; fx = fy = 570 * width / 640, centred
   double tilt_deg = 20.0;        // 0..45, rotation of the world frame against the model
+  double girth = 1.0;            // humanoid only, 0.5 < girth <= 2: thicker limbs and body
+                                 // (1.55: the paper's Bear_white2 size, ~265k solid voxels at 128^3)
   // Depth noise (see depth_noise.h): sigma = depth_sigma_at_half_m * (z / 0.5 m)^2,
   // dropout at grazing incidence, 0.05% outliers. false: exact depth, only the
   // 1 mm quantisation.

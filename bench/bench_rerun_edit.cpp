@@ -1,0 +1,83 @@
+// One-node edit against a cold run (issue 6 item 1), in process (run_job, as skelsegd
+// runs jobs; the executable's own start-up, about 0.15 s of dynamic loading, is not in
+// it). A synthetic humanoid scan is run cold into an empty cache; then l_elbow's radius
+// is scaled by 1.1 in annotations.json and the job rerun with the same cache (only
+// shoulder->elbow and elbow->wrist fields should rerun, plus the stages that depend on
+// every bone); then rerun unchanged (every stage a hit). Prints one JSON line: solid
+// voxels, the three wall times, edit / cold, and the edit run's stages that took over
+// 5 ms, with their cache status; output writes too.
+// girth 1.55 is the paper's Bear_white2 size (about 265k solid voxels at 128^3).
+// Usage: bench_rerun_edit [girth=1.55] [threads=2] [work_dir=/tmp/skelseg-bench-edit]
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "skelseg/core/log.h"
+#include "skelseg/job/run_job.h"
+#include "skelseg/synth/synth_scan.h"
+
+namespace fs = std::filesystem;
+using namespace skelseg;
+
+int main(int argc, char** argv) {
+  const double girth = argc > 1 ? std::atof(argv[1]) : 1.55;
+  const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  const fs::path work = argc > 3 ? fs::path(argv[3]) : fs::path("/tmp/skelseg-bench-edit");
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  setup_logging(LogFormat::kHuman, LogLevel::kWarn);
+  fs::remove_all(work);
+  fs::create_directories(work / "cache");
+
+  SynthOptions o;
+  o.toy = "humanoid";
+  o.seed = 7;
+  o.girth = girth;
+  const SynthResult scan = synth_scan(o, work / "scan");
+
+  auto run = [&](const fs::path& annotations, const char* out) {
+    JobSpec spec;
+    spec.scan = scan.scan_dir;
+    spec.annotations = annotations;
+    spec.out = work / out;
+    spec.cache = work / "cache";
+    return run_job(spec).report;
+  };
+  const nlohmann::json cold = run(scan.annotations, "out-cold");
+
+  nlohmann::json ann;
+  std::ifstream(scan.annotations) >> ann;
+  auto& radius = ann["skeleton"]["nodes"]["l_elbow"]["radius"];
+  radius = radius.get<double>() * 1.1;
+  const fs::path edited = work / "edited.json";
+  std::ofstream(edited) << ann.dump(1);
+  const nlohmann::json edit = run(edited, "out-edit");
+  const nlohmann::json again = run(edited, "out-again");
+
+  nlohmann::json slow = nlohmann::json::array();
+  int bones_rerun = 0;
+  for (const auto& s : edit["stages"]) {
+    if (s["name"] == "distance" && s["cache"] == "miss") ++bones_rerun;
+    if (s["wall_s"].get<double>() > 0.005)
+      slow.push_back({{"stage", s["name"]}, {"item", s["item"]}, {"cache", s["cache"]}, {"ms", 1e3 * s["wall_s"].get<double>()}});
+  }
+  const double c = cold["wall_s"], e = edit["wall_s"], a = again["wall_s"];
+  nlohmann::json line = {{"tool", "skelseg"},
+                         {"girth", girth},
+                         {"threads", threads},
+                         {"solid_voxels", cold["cleanup"]["solid_voxels"]},
+                         {"mesh_vertices", cold["mesh"]["vertices"]},
+                         {"cold_s", c},
+                         {"edit_s", e},
+                         {"all_hits_s", a},
+                         {"edit_over_cold", e / c},
+                         {"bones_rerun", bones_rerun},
+                         {"edit_stages_over_5ms", slow},
+                         {"edit_output_writes", edit["output_writes"]}};
+  std::printf("%s\n", line.dump().c_str());
+  fs::remove_all(work);
+  return 0;
+}
