@@ -162,26 +162,33 @@ JobResult run_job(const JobSpec& spec) {
   if (spec.cache) cache.emplace(*spec.cache);
   OutputFolder out(spec.out);  // checks the folder can be made before the work starts
 
+  // Every log line of this job carries the caller's fields (a daemon's job name).
+  auto with_job = [&spec](nlohmann::json fields) {
+    if (spec.log_fields.is_object()) fields.update(spec.log_fields);
+    return fields;
+  };
   log_info("job_started", "job started",
-           {{"scan", spec.scan.string()}, {"name", scan.name}, {"frames", scan.frames.size()},
-            {"pipeline", pipeline.name}, {"cache", spec.cache ? spec.cache->string() : ""}});
+           with_job({{"scan", spec.scan.string()}, {"name", scan.name}, {"frames", scan.frames.size()},
+                     {"pipeline", pipeline.name}, {"cache", spec.cache ? spec.cache->string() : ""}}));
 
   // 2. Run the pipeline.
   ArtifactMap inputs = {{"scan", make_artifact(scan)}, {"annotations", make_artifact(annotations)}};
   RunSettings settings;
   settings.cache = cache ? &*cache : nullptr;
   settings.cache_scope = scan.name;
-  settings.on_event = [](const StageEvent& e) {
+  settings.on_event = [&spec, &with_job](const StageEvent& e) {
     if (e.kind == StageEvent::Kind::started) {
       log_event(LogLevel::kDebug, "stage_started", "stage " + e.id + (e.item.empty() ? "" : " [" + e.item + "]") + " started",
-                {{"stage", e.id}, {"item", e.item}});
-      return;
+                with_job({{"stage", e.id}, {"item", e.item}}));
+    } else {
+      const StageRecord& r = *e.record;
+      nlohmann::json fields = {{"stage", r.name}, {"wall_s", r.wall_s}, {"cache", r.hit ? "hit" : "miss"}};
+      if (!r.item.empty()) fields["item"] = r.item;
+      if (!r.hit) fields["why"] = r.why;
+      log_info("stage_finished", "stage " + r.name + (r.item.empty() ? "" : " [" + r.item + "]") + " done",
+               with_job(fields));
     }
-    const StageRecord& r = *e.record;
-    nlohmann::json fields = {{"stage", r.name}, {"wall_s", r.wall_s}, {"cache", r.hit ? "hit" : "miss"}};
-    if (!r.item.empty()) fields["item"] = r.item;
-    if (!r.hit) fields["why"] = r.why;
-    log_info("stage_finished", "stage " + r.name + (r.item.empty() ? "" : " [" + r.item + "]") + " done", fields);
+    if (spec.on_stage_event) spec.on_stage_event(e);
   };
   PipelineResult result = with_config_file(config_name, [&] { return run_pipeline(pipeline, inputs, options, settings); });
 
@@ -231,7 +238,7 @@ JobResult run_job(const JobSpec& spec) {
   if (html_figures) out.write_text("report.html", report_html(job.report, html_figures->sections));
   job.outputs["report"] = spec.out / "report.json";
   out.commit();
-  log_info("job_finished", "job finished", {{"out", spec.out.string()}, {"wall_s", wall}});
+  log_info("job_finished", "job finished", with_job({{"out", spec.out.string()}, {"wall_s", wall}}));
   return job;
 }
 

@@ -16,6 +16,8 @@
 #include <optional>
 #include <string>
 
+#include "skelseg/pipeline/run_pipeline.h"
+
 namespace skelseg {
 
 struct JobSpec {
@@ -25,6 +27,11 @@ struct JobSpec {
   std::optional<std::filesystem::path> config;    // options JSON (configs/default.json's shape)
   std::optional<std::filesystem::path> cache;     // stage cache folder (must exist)
   std::optional<std::filesystem::path> pipeline;  // pipeline JSON; default: the built-in scan_to_rig
+  // For a caller running many jobs at once (skelsegd): fields added to every log line
+  // this job writes (e.g. {"job": name}), and a hook called on every stage (item) start
+  // and finish, after the job's own log line, never concurrently with itself.
+  nlohmann::json log_fields = nlohmann::json::object();
+  std::function<void(const StageEvent&)> on_stage_event;
 };
 
 struct JobResult {

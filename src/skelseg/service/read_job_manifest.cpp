@@ -1,0 +1,51 @@
+#include "skelseg/service/read_job_manifest.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "skelseg/core/error.h"
+#include "skelseg/core/json_reader.h"
+
+namespace fs = std::filesystem;
+
+namespace skelseg {
+
+namespace {
+const char* kJobFormat = "skelseg-job/1";
+
+fs::path path_field(const JsonRef& ref, const fs::path& relative_to) {
+  const std::string text = ref.string();
+  if (text.empty()) ref.fail("expected a path, got an empty string");
+  const fs::path p(text);
+  return p.is_absolute() ? p : (relative_to / p).lexically_normal();
+}
+}  // namespace
+
+JobSpec read_job_manifest(const fs::path& file, const std::string& display_name, const fs::path& relative_to) {
+  // Read under the display name: the claimed file has moved, the user knows the dropped one.
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(display_name, "", "cannot read the job manifest");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(display_name, "", std::string("not valid JSON: ") + e.what());
+  }
+  JsonRef root(json, display_name);
+  if (!root.is_object()) root.fail("expected a job manifest object (skelseg-job/1)");
+  root.only_keys({"format", "scan", "annotations", "out", "config", "pipeline"});
+  if (root["format"].string() != kJobFormat)
+    root["format"].fail(std::string("expected \"") + kJobFormat + "\", got \"" + root["format"].string() + "\"");
+
+  JobSpec spec;
+  spec.scan = path_field(root["scan"], relative_to);
+  spec.annotations = path_field(root["annotations"], relative_to);
+  spec.out = path_field(root["out"], relative_to);
+  if (root.has("config")) spec.config = path_field(root["config"], relative_to);
+  if (root.has("pipeline")) spec.pipeline = path_field(root["pipeline"], relative_to);
+  return spec;
+}
+
+}  // namespace skelseg
