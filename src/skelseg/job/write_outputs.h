@@ -1,11 +1,17 @@
 // An output folder that appears whole or not at all.
 //
-// OutputFolder(final): makes a staging folder beside `final` (".NAME.tmp-PID-RANDOM");
+// OutputFolder(final): makes a staging folder beside `final` (".NAME.tmp-HOST-PID-RANDOM");
 //   an InputError when `final` exists and is not a folder or its parent cannot be made.
+//   It first removes what killed writers of `final` on this host left beside it (their
+//   pid is gone): staging folders, and previous outputs moved aside (put back when
+//   `final` is missing).
 // staging(): where the job writes its files. write_text(): writes and fsyncs one file.
-// commit(): fsyncs, renames an existing `final` aside, renames staging onto `final`,
-//   removes the old one. A process killed before commit() leaves the previous outputs;
-//   killed between the two renames, it leaves none (the previous ones sit in ".NAME.old-*").
+// commit(): fsyncs the staging tree, then swaps it with an existing `final` in one
+//   renameat2(RENAME_EXCHANGE) and removes the previous outputs; with no `final`, one
+//   rename. A process killed at any point leaves the previous outputs or the new ones,
+//   whole. On a file system without RENAME_EXCHANGE it falls back to two renames, and a
+//   kill between them leaves none (the previous ones sit in ".NAME.old-*" until the next
+//   OutputFolder for `final` puts them back).
 // Destroyed without commit() (an error): the staging folder is removed.
 #pragma once
 
