@@ -1,0 +1,201 @@
+// Outputs are never half-written: `skelseg run` killed with SIGKILL at random points
+// (anywhere in the run, and inside the window where outputs are written and swapped in)
+// leaves --out holding either the previous complete outputs or the new complete ones,
+// byte for byte, never a truncated .glb or report and never a mix; with no previous
+// outputs, none or the new ones. The next run removes what the killed ones left beside.
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+
+#include "skelseg/synth/synth_scan.h"
+#include "support/child_process.h"
+#include "support/testing.h"
+
+namespace fs = std::filesystem;
+using namespace skelseg;
+using namespace skelseg::testing;
+
+namespace {
+
+std::string bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::set<std::string> names_in(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// True when `out` is the complete output set `ref` (timings aside: report.json and
+// report.html hold wall times, so they are parsed and checked whole rather than compared).
+bool is_complete_copy_of(const fs::path& out, const fs::path& ref, std::string* why) {
+  if (names_in(out) != names_in(ref)) {
+    *why = "the files differ from the reference set";
+    return false;
+  }
+  for (const std::string& name : names_in(ref)) {
+    if (name == "report.json") {
+      nlohmann::json got = nlohmann::json::parse(bytes_of(out / name), nullptr, false);
+      nlohmann::json want = nlohmann::json::parse(bytes_of(ref / name));
+      if (got.is_discarded()) {
+        *why = "report.json does not parse";
+        return false;
+      }
+      for (const char* key : {"format", "name", "outputs", "volume", "mesh"})
+        if (got[key] != want[key]) {
+          *why = std::string("report.json's ") + key + " differs";
+          return false;
+        }
+    } else if (name == "report.html") {
+      const std::string html = bytes_of(out / name);
+      if (html.size() < 1000 || html.find("</html>") == std::string::npos) {
+        *why = "report.html is cut short";
+        return false;
+      }
+    } else if (bytes_of(out / name) != bytes_of(ref / name)) {
+      *why = name + " differs from the reference";
+      return false;
+    }
+  }
+  for (const std::string& name : names_in(out)) {
+    if (fs::path(name).extension() != ".glb") continue;
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string error, warning;
+    if (!loader.LoadBinaryFromFile(&model, &error, &warning, (out / name).string())) {
+      *why = name + " does not load: " + error;
+      return false;
+    }
+  }
+  return true;
+}
+
+class KilledRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<ScratchDir>("killed-run");
+    SynthOptions o;
+    o.cameras = 24;
+    o.rings = 2;
+    o.width = 160;
+    o.height = 120;
+    SynthResult r = synth_scan(o, dir_->path() / "scan");
+    scan_ = r.scan_dir;
+    annotations_ = r.annotations;
+    nlohmann::json scan_json = nlohmann::json::parse(read_text(scan_ / "scan.json"));
+    // The built-in pipeline without its figures (the slowest stage, and not an output
+    // writer of its own kind): the same output code, a shorter run.
+    nlohmann::json pipeline = nlohmann::json::parse(read_text(repo_dir() / "pipelines" / "scan_to_rig.json"));
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& stage : pipeline["stages"])
+      if (stage["id"] != "figures") stages.push_back(stage);
+    pipeline["stages"] = stages;
+    pipeline["outputs"].erase("html");
+    write_text(dir_->path() / "pipeline.json", pipeline.dump(2));
+    // Two configs whose outputs differ: the "previous" and the "new" set.
+    for (int resolution : {48, 64}) {
+      const fs::path config = dir_->path() / ("res" + std::to_string(resolution) + ".json");
+      write_text(config, nlohmann::json({{"fusion", {{"volume", {{"use_scan_hint", false},
+                                                                {"origin", scan_json["volume"]["origin"]},
+                                                                {"size_m", scan_json["volume"]["size"]},
+                                                                {"resolution", resolution}}}}}})
+                             .dump(2));
+    }
+  }
+  static void TearDownTestSuite() { dir_.reset(); }
+
+  static std::vector<std::string> run_args(const fs::path& out, const std::string& config) {
+    return {skelseg_binary().string(), "--log-format", "json", "run", "--scan", scan_.string(),
+            "--annotations", annotations_.string(), "--out", out.string(),
+            "--config", (dir_->path() / (config + ".json")).string(),
+            "--pipeline", (dir_->path() / "pipeline.json").string()};
+  }
+  static fs::path reference(const std::string& config) {
+    const fs::path ref = dir_->path() / ("ref-" + config);
+    if (!fs::exists(ref)) {
+      std::vector<std::string> args = run_args(ref, config);
+      CommandResult r = run_skelseg(std::vector<std::string>(args.begin() + 1, args.end()));
+      EXPECT_EQ(r.exit_code, 0) << r.output;
+    }
+    return ref;
+  }
+
+  // Starts `skelseg run` into `out` and SIGKILLs it: after `delay_s`, or (when `in_writes`)
+  // that long after its last stage finished, i.e. while outputs are written and swapped.
+  static void run_and_kill(const fs::path& out, const std::string& config, double delay_s, bool in_writes) {
+    const fs::path log = dir_->path() / "killed.log";
+    fs::remove(log);
+    pid_t pid = spawn_process(run_args(out, config), log);
+    if (in_writes)
+      wait_until([&] { return read_text(log).find("\"stage\":\"skin\"") != std::string::npos; }, 30);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+    ::kill(pid, SIGKILL);
+    ASSERT_TRUE(wait_for_exit(pid, 30));
+  }
+
+  static std::unique_ptr<ScratchDir> dir_;
+  static fs::path scan_, annotations_;
+};
+std::unique_ptr<ScratchDir> KilledRun::dir_;
+fs::path KilledRun::scan_, KilledRun::annotations_;
+
+TEST_F(KilledRun, LeavesThePreviousOutputsOrTheNewOnesWhole) {
+  const fs::path previous = reference("res48");
+  // How long a run takes here, to spread the kills over it.
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path next = reference("res64");
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const unsigned seed = std::random_device{}();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> anywhere(0.1 * run_s, 1.0 * run_s), in_writes(0.0, 0.15 * run_s);
+  const fs::path out = dir_->path() / "out";
+  int kept_previous = 0, got_new = 0;
+  for (int k = 0; k < 6; ++k) {
+    fs::remove_all(out);
+    fs::copy(previous, out);
+    const bool writes = k % 2 == 1;
+    const double delay = writes ? in_writes(rng) : anywhere(rng);
+    run_and_kill(out, "res64", delay, writes);
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", kill " + std::to_string(k) + " after " + std::to_string(delay) +
+                 " s" + (writes ? " past the last stage" : ""));
+    ASSERT_TRUE(fs::is_directory(out)) << "the previous outputs are gone";
+    std::string why_previous, why_new;
+    if (is_complete_copy_of(out, previous, &why_previous)) ++kept_previous;
+    else if (is_complete_copy_of(out, next, &why_new)) ++got_new;
+    else FAIL() << "neither the previous outputs (" << why_previous << ") nor the new ones (" << why_new << ")";
+  }
+  std::cout << "one run " << run_s << " s; killed runs: " << kept_previous << " left the previous outputs, " << got_new
+            << " the new ones\n";
+
+  // With no previous outputs: none, or the new ones whole.
+  const fs::path fresh = dir_->path() / "fresh";
+  for (int k = 0; k < 2; ++k) {
+    fs::remove_all(fresh);
+    const double delay = in_writes(rng);
+    run_and_kill(fresh, "res64", delay, true);
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", fresh kill after " + std::to_string(delay) + " s");
+    std::string why;
+    if (fs::exists(fresh)) {
+      EXPECT_TRUE(is_complete_copy_of(fresh, next, &why)) << why;
+    }
+  }
+
+  // The killed runs left staging folders beside `out`; the next run removes them.
+  std::vector<std::string> args = run_args(out, "res64");
+  CommandResult r = run_skelseg(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string why;
+  EXPECT_TRUE(is_complete_copy_of(out, next, &why)) << why;
+  for (const std::string& name : names_in(dir_->path()))
+    EXPECT_TRUE(name.rfind(".out.", 0) != 0) << "left behind: " << name;
+}
+
+}  // namespace
