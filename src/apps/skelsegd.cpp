@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
 
   struct sigaction action {};
   action.sa_handler = request_stop;
+  action.sa_flags = SA_RESTART;  // the main loop's poll() still wakes (it is never restarted)
   sigemptyset(&action.sa_mask);
   sigaction(SIGTERM, &action, nullptr);
   sigaction(SIGINT, &action, nullptr);

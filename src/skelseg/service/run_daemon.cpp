@@ -1,5 +1,8 @@
 #include "skelseg/service/run_daemon.h"
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -96,8 +99,8 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
   DaemonMetrics metrics;
   metrics.workers = options.workers;
   nlohmann::json started = {{"spool", spool.root.string()}, {"workers", options.workers},
-                            {"host", me.host}, {"pid", me.pid}, {"owner", owner_dir.filename().string()},
-                            {"cache", options.cache ? options.cache->string() : ""}};
+                            {"host", me.host}, {"pid", me.pid}, {"owner", owner_dir.filename().string()}};
+  if (options.cache) started["cache"] = options.cache->string();
   if (listen_fd >= 0)
     started["listen"] = options.listen.substr(0, options.listen.rfind(':')) + ":" + std::to_string(bound_port(listen_fd));
   log_info("daemon_started", "skelsegd watching " + (spool.incoming).string(), started);
@@ -105,6 +108,13 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
   // Workers are long-lived loops blocked on a queue, each running a whole job (which
   // parallelises inside with TBB); TBB's tasks do not promise to run concurrently, so
   // the pool is plain threads.
+  // SIGTERM and SIGINT are for the main loop only: blocked in the workers (and in the TBB
+  // threads their jobs start), so a signal never interrupts a job's I/O with EINTR.
+  sigset_t stop_signals, previous_mask;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, &previous_mask);
   JobQueue queue;
   std::vector<std::thread> workers;
   for (int w = 0; w < options.workers; ++w) {
@@ -129,6 +139,7 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
       }
     });
   }
+  pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
 
   auto recover = [&] {
     try {
