@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 
+#include "skelseg/job/write_outputs.h"
 #include "skelseg/synth/synth_scan.h"
 #include "support/child_process.h"
 #include "support/testing.h"
@@ -196,6 +197,40 @@ TEST_F(KilledRun, LeavesThePreviousOutputsOrTheNewOnesWhole) {
   EXPECT_TRUE(is_complete_copy_of(out, next, &why)) << why;
   for (const std::string& name : names_in(dir_->path()))
     EXPECT_TRUE(name.rfind(".out.", 0) != 0) << "left behind: " << name;
+}
+
+// What killed writers leave beside an output folder, made by hand: only this host's
+// entries whose pid is gone are theirs to clean; previous outputs moved aside by the
+// two-rename fallback come back when nothing took their place.
+TEST(KilledWriterLeftovers, AreRemovedAndMovedAsideOutputsPutBack) {
+  ScratchDir dir("killed-writers");
+  char host[256] = {};
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  pid_t gone = spawn_process({"/bin/true"}, dir / "true.log");
+  ASSERT_EQ(wait_for_exit(gone, 10).value_or(-1), 0);
+  const std::string dead = std::string(host) + "-" + std::to_string(gone) + "-7";
+  const std::string alive = std::string(host) + "-" + std::to_string(::getppid()) + "-7";
+  const std::string other_host = "another-host-" + std::to_string(gone) + "-7";
+  for (const std::string& name : {".out.tmp-" + dead, ".out.tmp-" + alive, ".out.tmp-" + other_host}) {
+    fs::create_directories(dir / name);
+    write_text(dir / name / "half.glb", "glTF");
+  }
+  fs::create_directories(dir / (".out.old-" + dead));
+  write_text(dir / (".out.old-" + dead) / "report.json", "{\"previous\": true}");
+
+  {
+    OutputFolder folder(dir / "out");
+    EXPECT_FALSE(fs::exists(dir / (".out.tmp-" + dead))) << "a dead writer's staging folder stays";
+    EXPECT_TRUE(fs::exists(dir / (".out.tmp-" + alive))) << "a live writer's staging folder was removed";
+    EXPECT_TRUE(fs::exists(dir / (".out.tmp-" + other_host))) << "another host's staging folder was removed";
+    EXPECT_FALSE(fs::exists(dir / (".out.old-" + dead)));
+    EXPECT_EQ(read_text(dir / "out" / "report.json"), "{\"previous\": true}") << "the previous outputs were not put back";
+    folder.write_text("report.json", "{\"new\": true}");
+    folder.commit();
+  }
+  EXPECT_EQ(read_text(dir / "out" / "report.json"), "{\"new\": true}");
+  std::set<std::string> left = names_in(dir.path());
+  EXPECT_EQ(left, std::set<std::string>({"out", "true.log", ".out.tmp-" + alive, ".out.tmp-" + other_host}));
 }
 
 }  // namespace
