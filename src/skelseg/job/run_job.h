@@ -16,6 +16,8 @@
 #include <optional>
 #include <string>
 
+#include "skelseg/pipeline/run_pipeline.h"
+
 namespace skelseg {
 
 struct JobSpec {
@@ -29,6 +31,11 @@ struct JobSpec {
   // default: the file is not part of a job's outputs (FORMATS.md section 3), and writing
   // it makes every cached rerun read the whole TSDF back (0.8 s of a 2 s warm rerun).
   bool write_volume = false;
+  // For a caller running many jobs at once (skelsegd): fields added to every log line
+  // this job writes (e.g. {"job": name}), and a hook called on every stage (item) start
+  // and finish, after the job's own log line, never concurrently with itself.
+  nlohmann::json log_fields = nlohmann::json::object();
+  std::function<void(const StageEvent&)> on_stage_event;
 };
 
 struct JobResult {
