@@ -128,6 +128,24 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
     }
   }
   if (dump) std::fclose(dump);
+  {  // diagnosis: how much of the error lies at joints (within one radius of a node where
+     // bones meet), where the truth's boundary is the crossing of overlapping primitives
+    std::vector<int> degree(run.truth.nodes_world.size(), 0);
+    for (const auto& [a, b] : run.truth.bones) ++degree[size_t(a)], ++degree[size_t(b)];
+    int64_t away = 0, away_ok = 0;
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+      const Eigen::Vector3d w = model_to_world * mesh.positions[v].cast<double>();
+      bool at_joint = false;
+      for (size_t n = 0; n < degree.size() && !at_joint; ++n)
+        at_joint = degree[n] >= 2 && (w - run.truth.nodes_world[n]).norm() < run.truth.model.node_radii[n];
+      if (at_joint) continue;
+      const int s = nearest(w);
+      ++away;
+      away_ok += s >= 0 && mesh.bone[v] >= 0 && truth_label_of_bone[size_t(mesh.bone[v])] == run.truth.surface_labels[size_t(s)];
+    }
+    std::printf("%s: away from joints (%.1f%% of vertices): label accuracy %.2f%%\n", run.truth.toy.c_str(),
+                100.0 * double(away) / double(mesh.positions.size()), 100.0 * double(away_ok) / double(std::max<int64_t>(away, 1)));
+  }
   const double accuracy = double(correct) / double(mesh.positions.size());
   const double mean_distance = distance / double(mesh.positions.size());
   std::printf("%s: %zu vertices, %zu triangles, label accuracy %.2f%% (by nearest primitive %.2f%%), "
