@@ -16,7 +16,7 @@ option(SKELSEG_BUILD_BENCH "Build the benchmarks" ON)
 
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(TBB REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -25,6 +25,9 @@ find_package(CLI11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# OpenNI2 (Debian's libopenni2-dev, no CMake or pkg-config file): live capture.
+find_path(OPENNI2_INCLUDE_DIR OpenNI.h PATH_SUFFIXES openni2 REQUIRED)
+find_library(OPENNI2_LIBRARY NAMES OpenNI2 REQUIRED)
 
 set(SKELSEG_WARNINGS -Wall -Wextra)
 if(SKELSEG_WERROR)
@@ -46,8 +49,17 @@ target_compile_definitions(libskelseg PUBLIC SKELSEG_VERSION="${PROJECT_VERSION}
   SKELSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(libskelseg PUBLIC
   Eigen3::Eigen ${OpenCV_LIBS} TBB::tbb OpenVDB::openvdb nlohmann_json::nlohmann_json
-  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF)
-target_include_directories(libskelseg SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF ${OPENNI2_LIBRARY})
+target_include_directories(libskelseg SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${OPENNI2_INCLUDE_DIR})
+
+# An OpenNI2 driver (OniDriverAPI) that serves a synthetic scan folder as a camera, so
+# capture is tested end to end without hardware (tools/openni2_synth_driver/).
+add_library(skelseg_synth_driver SHARED tools/openni2_synth_driver/synth_driver.cpp)
+set_target_properties(skelseg_synth_driver PROPERTIES OUTPUT_NAME SkelsegSynth PREFIX lib SUFFIX .so.0
+  CXX_VISIBILITY_PRESET hidden)
+target_compile_options(skelseg_synth_driver PRIVATE ${SKELSEG_WARNINGS})
+target_include_directories(skelseg_synth_driver SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(skelseg_synth_driver PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 add_executable(skelseg src/apps/skelseg.cpp)
 target_compile_options(skelseg PRIVATE ${SKELSEG_WARNINGS})
@@ -62,13 +74,14 @@ if(SKELSEG_BUILD_TESTS)
   add_library(skelseg_testing STATIC ${CMAKE_SOURCE_DIR}/tests/support/testing.cpp)
   target_link_libraries(skelseg_testing PUBLIC libskelseg GTest::gtest)
   target_compile_definitions(skelseg_testing PUBLIC
-    SKELSEG_BINARY="$<TARGET_FILE:skelseg>" SKELSEG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+    SKELSEG_BINARY="$<TARGET_FILE:skelseg>" SKELSEG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    SKELSEG_SYNTH_DRIVER="$<TARGET_FILE:skelseg_synth_driver>" SKELSEG_OPENNI2_LIBRARY="${OPENNI2_LIBRARY}")
   foreach(src ${SKELSEG_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_compile_options(${name} PRIVATE ${SKELSEG_WARNINGS})
     target_link_libraries(${name} PRIVATE skelseg_testing GTest::gtest_main)
-    add_dependencies(${name} skelseg)
+    add_dependencies(${name} skelseg skelseg_synth_driver)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endforeach()
 endif()

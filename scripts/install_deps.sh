@@ -9,6 +9,7 @@ build_packages=(
   libeigen3-dev libopencv-dev libopenvdb-dev libtbb-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libcli11-dev libxxhash-dev
   libtinygltf-dev libboost-iostreams-dev
+  libopenni2-dev libopencv-contrib-dev
 )
 # Tools the tests and benchmarks use as judges or peers.
 # blender imports the .fbx/.glb (scripts/blender_check_rig.py), chromium opens report.html,

@@ -9,6 +9,8 @@
 #include <memory>
 #include <optional>
 
+#include "skelseg/capture/capture_scan.h"
+#include "skelseg/capture/read_marker_board.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
 #include "skelseg/core/json_reader.h"
@@ -64,6 +66,7 @@ void add_synth(CLI::App& app, int* result) {
   auto out = std::make_shared<std::string>();
   auto overwrite = std::make_shared<bool>(false);
   auto no_noise = std::make_shared<bool>(false);
+  auto board = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand(
       "synth",
       "Write a synthetic RGB-D scan of a procedural plush toy (skelseg-scan/1), its annotations and "
@@ -83,10 +86,14 @@ void add_synth(CLI::App& app, int* result) {
   sub->add_option("--click-noise-px", opts->click_noise_px, "Annotation click noise (px, std dev)")
       ->capture_default_str();
   sub->add_flag("--no-noise", *no_noise, "Exact depth (only the 1 mm quantisation)");
+  sub->add_option("--board", *board,
+                  "Marker board file (skelseg-board/1) to print on the ground slab; writes board.json with this "
+                  "scan's board_to_world, for testing capture");
   sub->add_flag("--overwrite", *overwrite, "Replace a non-empty output folder");
   sub->callback([=] {
     *result = guarded([=] {
       opts->noise = !*no_noise;
+      if (!board->empty()) opts->board = read_marker_board(*board);
       require_empty_or_absent(*out, *overwrite);
       // Written into a sibling staging folder and renamed into place: a killed run
       // leaves no half-written scan behind.
@@ -98,6 +105,44 @@ void add_synth(CLI::App& app, int* result) {
                {{"scan", dir.string()}, {"annotations", (dir / "annotations.json").string()},
                 {"truth", (dir / "truth.json").string()}});
       std::cout << dir.string() << "\n";
+      return kExitOk;
+    });
+  });
+}
+
+// The capture options shared by `capture` and `run --capture`.
+void add_capture_options(CLI::App* sub, const std::shared_ptr<CaptureOptions>& opts,
+                         const std::shared_ptr<std::string>& board, const std::shared_ptr<std::string>& calibration) {
+  sub->add_option("--board", *board, "Marker board definition (skelseg-board/1 JSON)");
+  sub->add_option("--calibration", *calibration,
+                  "Camera calibration (skelseg-calibration/1 JSON); default: intrinsics from the device");
+  sub->add_option("--frames", opts->max_frames, "Depth/colour frame pairs to read, at most")->capture_default_str();
+  sub->add_option("--min-frames", opts->min_frames, "Frames with the board needed, at least")->capture_default_str();
+}
+
+void add_capture(CLI::App& app, int* result) {
+  auto opts = std::make_shared<CaptureOptions>();
+  auto board = std::make_shared<std::string>();
+  auto calibration = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "capture",
+      "Record a scan (skelseg-scan/1) from an OpenNI2 RGB-D camera or an .oni recording, with camera poses "
+      "from a marker board seen in the colour frames; frames without the board are dropped and counted.");
+  sub->add_option("--device", opts->device, "OpenNI2 device URI or .oni file (default: the first device found)")
+      ->expected(0, 1);
+  sub->add_option("--out", *out, "Scan folder to write (must be empty or absent)")->required();
+  add_capture_options(sub, opts, board, calibration);
+  sub->get_option("--board")->required();
+  sub->add_option("--name", opts->name, "Scan name (default: the folder's name)");
+  sub->add_flag("--overwrite", opts->overwrite, "Replace a non-empty output folder");
+  sub->callback([=] {
+    *result = guarded([=] {
+      opts->out = *out;
+      opts->board = *board;
+      if (!calibration->empty()) opts->calibration = fs::path(*calibration);
+      CaptureResult r = capture_scan(*opts);
+      std::cout << r.scan_dir.string() << "\n";
       return kExitOk;
     });
   });
@@ -117,8 +162,20 @@ void add_run(CLI::App& app, int* result) {
       "pipelines/scan_to_rig.json). Writes the pipeline's outputs and report.json into --out, which is "
       "replaced as a whole (a killed job leaves the previous outputs or none). With --cache, every stage's "
       "output is cached by content, so a rerun recomputes only what changed.");
-  sub->add_option("--scan", *scan, "Scan folder: skelseg-scan/1 (scan.json), TUM RGB-D or 7-Scenes layout")
-      ->required();
+  auto capture = std::make_shared<CaptureOptions>();
+  auto capture_out = std::make_shared<std::string>();
+  auto board = std::make_shared<std::string>();
+  auto calibration = std::make_shared<std::string>();
+  CLI::Option* scan_opt =
+      sub->add_option("--scan", *scan, "Scan folder: skelseg-scan/1 (scan.json), TUM RGB-D or 7-Scenes layout");
+  CLI::Option* capture_opt =
+      sub->add_option("--capture", capture->device,
+                      "Instead of --scan: record a scan first from this OpenNI2 device URI or .oni file (no value: "
+                      "the first device found) into --capture-out, then run on it")
+          ->expected(0, 1)
+          ->excludes(scan_opt);
+  sub->add_option("--capture-out", *capture_out, "With --capture: where the recorded scan is kept")->needs(capture_opt);
+  add_capture_options(sub, capture, board, calibration);
   sub->add_option("--annotations", *annotations, "annotations.json (skelseg-annotations/1)")->required();
   sub->add_option("--out", *out, "Output folder")->required();
   sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
@@ -126,6 +183,16 @@ void add_run(CLI::App& app, int* result) {
   sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
   sub->callback([=] {
     *result = guarded([=] {
+      if (capture_opt->count() > 0) {
+        if (capture_out->empty()) throw InputError("--capture-out", "", "--capture needs --capture-out DIR");
+        if (board->empty()) throw InputError("--board", "", "--capture needs --board FILE");
+        capture->out = *capture_out;
+        capture->board = *board;
+        if (!calibration->empty()) capture->calibration = fs::path(*calibration);
+        *scan = capture_scan(*capture).scan_dir.string();
+      } else if (scan->empty()) {
+        throw InputError("--scan", "", "give --scan DIR (a recorded scan) or --capture [URI] (record one first)");
+      }
       spec->scan = *scan;
       spec->annotations = *annotations;
       spec->out = *out;
@@ -212,6 +279,7 @@ int main(int argc, char** argv) {
                                                            global.threads);
   });
   add_run(app, &result);
+  add_capture(app, &result);
   add_fuse(app, &result);
   add_synth(app, &result);
   add_config(app, &result);

@@ -13,11 +13,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "skelseg/core/error.h"
+#include "skelseg/synth/board_on_slab.h"
+#include "skelseg/synth/board_texture.h"
 #include "skelseg/synth/choose_artifact_blobs.h"
 #include "skelseg/synth/choose_ground_clicks.h"
 #include "skelseg/synth/choose_node_clicks.h"
 #include "skelseg/synth/depth_noise.h"
 #include "skelseg/synth/inject_artifact_depth.h"
+#include "skelseg/synth/paint_marker_board.h"
 #include "skelseg/synth/render_depth.h"
 #include "skelseg/synth/ring_cameras.h"
 #include "skelseg/synth/sample_surface.h"
@@ -57,6 +60,16 @@ void check_options(const SynthOptions& o) {
   check_range("ground_clicks_per_frame", o.ground_clicks_per_frame, 1, 8);
   check_range("surface_candidates", o.surface_candidates, 1000, 1000000);
   check_range("internal_artifacts", o.internal_artifacts, 0, 8);
+  if (o.board) {
+    const ToyModel m = make_toy_model(o.toy, o.seed);
+    const double slab_x = m.slab_max.x() - m.slab_min.x(), slab_z = m.slab_max.z() - m.slab_min.z();
+    if (o.board->width() > slab_x || o.board->height() > slab_z) {
+      throw InputError(o.board->source, "", "the board (" + std::to_string(o.board->width()) + " x " +
+                                                std::to_string(o.board->height()) +
+                                                " m) does not fit on the synthetic ground slab (" +
+                                                std::to_string(slab_x) + " x " + std::to_string(slab_z) + " m)");
+    }
+  }
 }
 
 // The model-to-world transform: tilt about a seed-chosen, mostly horizontal axis
@@ -141,11 +154,18 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   for (int k = 0; k < o.ground_click_frames; ++k) ground_frames.push_back(k * o.cameras / o.ground_click_frames);
   std::vector<std::vector<Click>> ground_clicks(cams.size());
   const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, 3};
+  std::optional<BoardTexture> board_texture;
+  Eigen::Isometry3d board_to_model = Eigen::Isometry3d::Identity();
+  if (o.board) {
+    board_texture = make_board_texture(*o.board);
+    board_to_model = board_on_slab(*o.board);
+  }
 
   tbb::parallel_for(tbb::blocked_range<size_t>(0, cams.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t f = r.begin(); f < r.end(); ++f) {
       RenderedView view = render_depth(model, K, cams[f].camera_to_model);
       inject_artifact_depth(view, blobs, K, cams[f].camera_to_model, static_cast<int>(f));
+      if (board_texture) paint_marker_board(view, K, cams[f].camera_to_model, *board_texture, board_to_model);
       const cv::Mat depth = depth_noise(view, noise, stream_key(o.seed, {0x4E4F4953, f}));
       cv::Mat bgr;
       cv::cvtColor(view.color, bgr, cv::COLOR_RGB2BGR);  // OpenCV writes BGR
@@ -235,6 +255,14 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
     t.surface_labels.push_back(samples.labels[i]);
   }
   write_truth(t, out_dir / "truth.json");
+
+  if (o.board) {
+    MarkerBoard placed = *o.board;
+    placed.board_to_world = model_to_world * board_to_model;
+    std::ofstream board_out(out_dir / "board.json", std::ios::binary);
+    board_out << marker_board_json(placed);
+    if (!board_out) throw InternalError("cannot write " + (out_dir / "board.json").string());
+  }
 
   return {out_dir, out_dir / "annotations.json", out_dir / "truth.json"};
 }

@@ -4,7 +4,8 @@
 // Out: out_dir/scan.json (skelseg-scan/1), depth/NNNNNN.png (16-bit mm),
 //      color/NNNNNN.png (8-bit RGB), annotations.json (skelseg-annotations/1:
 //      ground clicks and every node clicked in two frames, with radii),
-//      truth.json + truth_surface.bin (skelseg-truth/1, see truth.h).
+//      truth.json + truth_surface.bin (skelseg-truth/1, see truth.h), and with a board
+//      board.json (skelseg-board/1).
 // Everything is a pure function of the options: the same options give
 // byte-identical files whatever the thread count. Bad options are InputErrors
 // naming the option ("synth options:cameras: ...").
@@ -17,7 +18,10 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+
+#include "skelseg/capture/read_marker_board.h"
 
 namespace skelseg {
 
@@ -42,6 +46,11 @@ struct SynthOptions {
   // has inner zero level sets (see choose_artifact_blobs.h, inject_artifact_depth.h).
   // 0 leaves every file exactly as without the option.
   int internal_artifacts = 0;
+  // A fiducial marker board printed on the ground slab's top face (colour frames only;
+  // see board_on_slab.h, paint_marker_board.h), for testing capture. Its board_to_world
+  // is ignored: synth_scan writes board.json beside scan.json with the board_to_world of
+  // this scan's world. Unset leaves every file exactly as without the option.
+  std::optional<MarkerBoard> board;
 };
 
 struct SynthResult {
