@@ -118,6 +118,9 @@ void add_capture_options(CLI::App* sub, const std::shared_ptr<CaptureOptions>& o
                   "Camera calibration (skelseg-calibration/1 JSON); default: intrinsics from the device");
   sub->add_option("--frames", opts->max_frames, "Depth/colour frame pairs to read, at most")->capture_default_str();
   sub->add_option("--min-frames", opts->min_frames, "Frames with the board needed, at least")->capture_default_str();
+  sub->add_option("--stream-timeout", opts->end_of_stream_s, "Seconds without a frame that end the capture")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
 }
 
 void add_capture(CLI::App& app, int* result) {
@@ -136,8 +139,11 @@ void add_capture(CLI::App& app, int* result) {
   sub->get_option("--board")->required();
   sub->add_option("--name", opts->name, "Scan name (default: the folder's name)");
   sub->add_flag("--overwrite", opts->overwrite, "Replace a non-empty output folder");
+  auto record = std::make_shared<std::string>();
+  sub->add_option("--record-oni", *record, "Also record the raw depth and colour streams to this .oni file");
   sub->callback([=] {
     *result = guarded([=] {
+      if (!record->empty()) opts->record_oni = fs::path(*record);
       opts->out = *out;
       opts->board = *board;
       if (!calibration->empty()) opts->calibration = fs::path(*calibration);

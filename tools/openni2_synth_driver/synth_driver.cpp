@@ -245,15 +245,16 @@ class SynthDevice : public oni::driver::DeviceBase {
     return m;
   }
 
-  // The device's clock: waits until a stream runs, then serves the scan's frames in
-  // order, one per 1/fps, to whichever streams run at that moment.
+  // The device's clock: waits until every created stream runs, then serves the scan's
+  // frames in order, one per 1/fps (pausing while a stream is stopped).
   void play() {
     std::unique_lock<std::mutex> lock(mutex_);
     size_t next = 0;
     auto due = std::chrono::steady_clock::now();
     while (!quit_ && next < scan_.depth.size()) {
-      const bool any = (depth_ && depth_->running()) || (color_ && color_->running());
-      if (!any) {
+      // A camera's streams start one after the other; frame 0 waits for all of them.
+      const bool all = (depth_ || color_) && (!depth_ || depth_->running()) && (!color_ || color_->running());
+      if (!all) {
         wake_.wait_for(lock, std::chrono::milliseconds(5));
         due = std::chrono::steady_clock::now();
         continue;
@@ -261,11 +262,11 @@ class SynthDevice : public oni::driver::DeviceBase {
       if (wake_.wait_until(lock, due, [this] { return quit_; })) break;
       const int i = static_cast<int>(next++);
       due += std::chrono::microseconds(1000000 / fps_);
-      if (depth_ && depth_->running()) {
+      if (depth_) {
         cv::Mat d = cv::imread(scan_.depth[i], cv::IMREAD_UNCHANGED);
         if (d.type() == CV_16UC1 && d.cols == scan_.width && d.rows == scan_.height) depth_->send(i, d);
       }
-      if (color_ && color_->running()) {
+      if (color_) {
         cv::Mat bgr = cv::imread(scan_.color[i], cv::IMREAD_COLOR);
         if (bgr.type() == CV_8UC3 && bgr.cols == scan_.width && bgr.rows == scan_.height) {
           cv::Mat rgb(bgr.size(), CV_8UC3);

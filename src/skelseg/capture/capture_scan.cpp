@@ -130,6 +130,15 @@ CaptureResult capture_scan(const CaptureOptions& o) {
     records.push_back(r);
   };
 
+  openni::Recorder recorder;
+  if (o.record_oni) {
+    if (recorder.create(o.record_oni->string().c_str()) != openni::STATUS_OK ||
+        recorder.attach(dev->depth) != openni::STATUS_OK || recorder.attach(dev->color) != openni::STATUS_OK ||
+        recorder.start() != openni::STATUS_OK) {
+      throw InputError(o.record_oni->string(), "", std::string("cannot record: ") + openni::OpenNI::getExtendedError());
+    }
+  }
+
   // Read pairs until max_frames or the end of the stream.
   openni::VideoStream* streams[2] = {&dev->depth, &dev->color};
   Pending depth, color;
@@ -173,9 +182,14 @@ CaptureResult capture_scan(const CaptureOptions& o) {
     throw;
   }
   workers.wait();
+  if (o.record_oni) {
+    recorder.stop();
+    recorder.destroy();
+  }
   const std::string device_uri = dev->uri;
   const double depth_scale = dev->depth_scale;
   const bool recording = dev->is_recording;
+  const int recorded_frames = dev->recorded_frames;
   dev.reset();  // the camera is released before the files are finished
 
   std::vector<FrameRecord> frames(records.begin(), records.end());
@@ -206,6 +220,11 @@ CaptureResult capture_scan(const CaptureOptions& o) {
   log_info("capture_frames", "captured frames",
            {{"device", device_uri}, {"read", result.frames_read}, {"kept", result.frames_kept},
             {"dropped_without_board", result.frames_dropped}, {"unpaired", unpaired}, {"stopped_by", stop_reason}});
+  if (recording && pairs == 0 && recorded_frames > 0) {
+    throw InputError(o.device, "", "the recording holds " + std::to_string(recorded_frames) +
+                                       " depth frames but OpenNI2's file player delivered none (Debian's "
+                                       "libOniFile.so.0 opens .oni files without playing them here; see README)");
+  }
   if (result.frames_kept < o.min_frames) {
     std::string why;
     for (const auto& [reason, count] : reasons) why += (why.empty() ? "" : "; ") + std::to_string(count) + "x " + reason;

@@ -17,7 +17,9 @@
 //   does not show the board (estimate_board_pose.h) is dropped and counted, with its
 //   reason, in the log and capture.json. Reading stops after max_frames pairs or when
 //   no frame arrives for end_of_stream_s (a recording's end). Board detection and image
-//   writing run on TBB workers while the next frames are read.
+//   writing run on TBB workers while the next frames are read. With record_oni, OpenNI2's
+//   recorder writes the raw streams (every frame, board or not) to an .oni file that
+//   capture can read again later (--device FILE.oni).
 // Errors (InputError, exit code 2): a board or calibration file that does not parse;
 //   no device, no colour stream, ... (open_capture_device.h); a calibration whose sizes
 //   differ from the streams'; fewer than min_frames frames with the board; a non-empty
@@ -43,6 +45,7 @@ struct CaptureOptions {
   double end_of_stream_s = 2.0;                     // s without a frame: the stream has ended
   double max_pair_dt_s = 0.017;                     // s, depth/colour timestamp difference for a pair
   bool overwrite = false;                           // replace a non-empty out folder
+  std::optional<std::filesystem::path> record_oni;  // also record the raw streams to this .oni file
   BoardPoseOptions board_pose;
 };
 

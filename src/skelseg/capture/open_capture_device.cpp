@@ -86,10 +86,7 @@ std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool 
   dev->is_recording = dev->device.isFile();
   if (dev->is_recording) {
     openni::PlaybackControl* playback = dev->device.getPlaybackControl();
-    if (playback) {
-      playback->setRepeatEnabled(false);
-      playback->setSpeed(-1.0f);  // no waiting between frames: the reader sets the pace
-    }
+    if (playback) playback->setRepeatEnabled(false);  // played once; its end ends the capture
   }
   if (!dev->device.hasSensor(openni::SENSOR_DEPTH)) throw InputError(name, "depth", "the device has no depth stream");
   if (!dev->device.hasSensor(openni::SENSOR_COLOR)) {
@@ -142,6 +139,9 @@ std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool 
   if (dev->color.start() != openni::STATUS_OK) throw InputError(name, "color", "the colour stream does not start: " + openni_reason());
   dev->color_intrinsics = intrinsics_of(dev->color);
   dev->depth_intrinsics = dev->registered ? dev->color_intrinsics : intrinsics_of(dev->depth);
+  if (dev->is_recording && dev->device.getPlaybackControl()) {
+    dev->recorded_frames = dev->device.getPlaybackControl()->getNumberOfFrames(dev->depth);
+  }
   log_info("capture_device", "opened OpenNI2 device",
            {{"uri", dev->uri}, {"recording", dev->is_recording}, {"registered", dev->registered},
             {"width", dev->color_intrinsics.width}, {"height", dev->color_intrinsics.height},

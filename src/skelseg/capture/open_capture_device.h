@@ -34,6 +34,7 @@ struct CaptureDevice {
   bool registered = false;    // depth registered to colour (by the device or the recording)
   Intrinsics depth_intrinsics, color_intrinsics;
   double depth_scale = 1000.0;
+  int recorded_frames = -1;   // a recording's depth frame count (-1: a live device)
 
   CaptureDevice() = default;
   CaptureDevice(const CaptureDevice&) = delete;
