@@ -182,6 +182,8 @@ void add_run(CLI::App& app, int* result) {
           ->excludes(scan_opt);
   sub->add_option("--capture-out", *capture_out, "With --capture: where the recorded scan is kept")->needs(capture_opt);
   add_capture_options(sub, capture, board, calibration);
+  for (const char* name : {"--board", "--calibration", "--frames", "--min-frames", "--stream-timeout"})
+    sub->get_option(name)->needs(capture_opt);  // never silently ignored
   sub->add_option("--annotations", *annotations, "annotations.json (skelseg-annotations/1)")->required();
   sub->add_option("--out", *out, "Output folder")->required();
   sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
