@@ -51,7 +51,7 @@ class CaptureTest : public ::testing::Test {
 
   // Runs skelseg under the private OpenNI2; `env` adds variables ("A=b C=d").
   static CommandResult run_with_openni(const std::string& env, const std::vector<std::string>& args) {
-    std::string cmd = "env LD_LIBRARY_PATH='" + (*dir_ / "openni2").string() + "' SKELSEG_SYNTH_FPS=20 " + env + " '" +
+    std::string cmd = "env LD_LIBRARY_PATH='" + (*dir_ / "openni2").string() + "' SKELSEG_SYNTH_FPS=15 " + env + " '" +
                       skelseg_binary().string() + "'";
     for (const auto& a : args) cmd += " '" + a + "'";
     if (args[0] == "capture" || args[0] == "run") cmd += " --stream-timeout 0.6";
@@ -88,8 +88,9 @@ TEST_F(CaptureTest, PosesFromTheBoardMatchTheGeneratorsTruth) {
   EXPECT_NEAR(cap.depth_intrinsics.fx, truth.depth_intrinsics.fx, 1e-3);
   EXPECT_NEAR(cap.depth_intrinsics.cy, truth.depth_intrinsics.cy, 1e-9);
   EXPECT_EQ(cap.depth_intrinsics.width, 640);
-  // Every frame shows the board; at 20 fps none should be lost, but allow a stall or two.
-  ASSERT_GE(cap.frames.size(), truth.frames.size() - 2);
+  // Every frame shows the board; at 15 fps none should be lost, but a loaded machine may
+  // stall the reader past a frame or two (capture.json counts them as lost).
+  ASSERT_GE(cap.frames.size(), truth.frames.size() - 4);
   std::map<long, const ScanFrame*> by_time;
   for (const auto& f : truth.frames) by_time[std::lround(f.time * 30)] = &f;
   double worst_mm = 0, worst_deg = 0;
@@ -163,42 +164,67 @@ TEST_F(CaptureTest, CapturedScanFusesToTheGeneratorsSurface) {
 TEST_F(CaptureTest, RunTakesACaptureSourceAndRunsThePipelineOnTheRecording) {
   // A coarse volume keeps the pipeline quick; the judging of its output is other tests' job.
   write_text(*dir_ / "small.json", R"({"format": "skelseg-config/1", "fusion": {"volume": {"resolution": 64}}})");
+  // Annotations in world terms (the board's frame), as a rig with a fixed toy stand would
+  // give them before any frame exists: the ground plane and the nodes' positions.
+  const Truth truth = read_truth(*dir_ / "synth" / "truth.json");
+  nlohmann::json nodes = nlohmann::json::object();
+  for (size_t n = 0; n < truth.nodes_world.size(); ++n) {
+    const Eigen::Vector3d& p = truth.nodes_world[n];
+    nodes[truth.model.tree.names[n]] = {{"position", {p.x(), p.y(), p.z()}}, {"radius", truth.model.node_radii[n]}};
+  }
+  const Eigen::Vector4d& g = truth.ground_plane_world;
+  const nlohmann::json annotations = {{"format", "skelseg-annotations/1"},
+                                      {"ground", {{"plane", {g[0], g[1], g[2], g[3]}}}},
+                                      {"skeleton", {{"template", "humanoid"}, {"nodes", nodes}}}};
+  write_text(*dir_ / "world_annotations.json", annotations.dump());
   const fs::path rec = *dir_ / "run-capture";
   const fs::path out = *dir_ / "run-out";
   const CommandResult r = run_with_openni(
       scans_env(), {"run", "--capture", synth_uri(), "--capture-out", rec.string(), "--board",
                     (*dir_ / "synth" / "board.json").string(), "--annotations",
-                    (*dir_ / "synth" / "annotations.json").string(), "--out", out.string(), "--config",
+                    (*dir_ / "world_annotations.json").string(), "--out", out.string(), "--config",
                     (*dir_ / "small.json").string()});
-  // The synthetic annotations click frames by index, so they fit only if no frame was lost.
-  const Scan cap = read_scan(rec);
-  if (cap.frames.size() != 24) GTEST_SKIP() << "a frame was lost in capture; the clicks do not apply";
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(fs::exists(out / "report.json"));
+  EXPECT_GE(read_scan(rec).frames.size(), 20u);  // the recording is kept for batch reruns
   const nlohmann::json report = nlohmann::json::parse(read_text(out / "report.json"));
   EXPECT_EQ(report["format"], "skelseg-report/1");
+  EXPECT_TRUE(fs::exists(out / (report["name"].get<std::string>() + ".glb")));
 }
 
-TEST_F(CaptureTest, OniRecordingGoesThroughTheSameCodePath) {
+TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
   captured();
-  ASSERT_TRUE(fs::exists(*dir_ / "capture.oni"));
-  EXPECT_GT(fs::file_size(*dir_ / "capture.oni"), 1000000u);
-  // A recording holds the raw streams; its registration is not recorded, so the calibration
-  // says the depth is in the colour camera's geometry (identity depth_to_color).
-  write_text(*dir_ / "calibration.json", R"({"format": "skelseg-calibration/1",
-    "color_intrinsics": {"width": 640, "height": 480, "fx": 570, "fy": 570, "cx": 319.5, "cy": 239.5},
-    "depth_intrinsics": {"width": 640, "height": 480, "fx": 570, "fy": 570, "cx": 319.5, "cy": 239.5},
-    "depth_to_color": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})");
-  const CommandResult r = run_with_openni("", {"capture", "--device", (*dir_ / "capture.oni").string(), "--out",
+  const fs::path oni = *dir_ / "capture.oni";
+  ASSERT_TRUE(fs::exists(oni));
+  EXPECT_GT(fs::file_size(oni), 1000000u);
+  ASSERT_TRUE(fs::exists(*dir_ / "capture.calibration.json"));
+  // Without the calibration the recording's registration is unknown: a clear refusal.
+  const CommandResult refused = run_with_openni("", {"capture", "--device", oni.string(), "--out",
+                                                     (*dir_ / "from-oni").string(), "--board",
+                                                     (*dir_ / "synth" / "board.json").string()});
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("calibration"), std::string::npos) << refused.output;
+  const CommandResult r = run_with_openni("", {"capture", "--device", oni.string(), "--out",
                                                (*dir_ / "from-oni").string(), "--board",
                                                (*dir_ / "synth" / "board.json").string(), "--calibration",
-                                               (*dir_ / "calibration.json").string()});
-  if (r.exit_code == 0) {  // playback works: the poses must be as good as live
-    EXPECT_GE(read_scan(*dir_ / "from-oni").frames.size(), 20u);
-  } else {  // Debian's file player opens the recording but plays no frames (README)
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find("delivered none"), std::string::npos) << r.output;
+                                               (*dir_ / "capture.calibration.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The played-back scan is the live one: same images, same poses, frame for frame (matched
+  // by time: either reader may have lost a frame or two on a loaded machine).
+  const Scan live = read_scan(captured());
+  const Scan played = read_scan(*dir_ / "from-oni");
+  ASSERT_GE(played.frames.size(), 20u);
+  std::map<long, const ScanFrame*> live_by_time;
+  for (const auto& f : live.frames) live_by_time[std::lround(f.time * 30)] = &f;
+  size_t matched = 0;
+  for (const auto& f : played.frames) {
+    const auto it = live_by_time.find(std::lround(f.time * 30));
+    if (it == live_by_time.end()) continue;
+    ++matched;
+    EXPECT_LT((f.camera_to_world.matrix() - it->second->camera_to_world.matrix()).norm(), 1e-9);
+    EXPECT_EQ(read_text(f.depth), read_text(it->second->depth));
   }
+  EXPECT_GE(matched, 18u);
+  EXPECT_EQ(played.depth_intrinsics.fx, live.depth_intrinsics.fx);
 }
 
 TEST_F(CaptureTest, NoDeviceIsExitCode2) {

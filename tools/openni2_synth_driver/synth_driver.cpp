@@ -99,6 +99,7 @@ class SynthStream : public oni::driver::StreamBase {
   OniBool isPropertySupported(int id) override {
     return id == ONI_STREAM_PROPERTY_VIDEO_MODE || id == ONI_STREAM_PROPERTY_HORIZONTAL_FOV ||
            id == ONI_STREAM_PROPERTY_VERTICAL_FOV || id == ONI_STREAM_PROPERTY_MIRRORING ||
+           id == ONI_STREAM_PROPERTY_STRIDE || id == ONI_STREAM_PROPERTY_CROPPING ||
            (type_ == ONI_SENSOR_DEPTH && (id == ONI_STREAM_PROPERTY_MAX_VALUE || id == ONI_STREAM_PROPERTY_MIN_VALUE));
   }
 
@@ -112,6 +113,15 @@ class SynthStream : public oni::driver::StreamBase {
         return put(static_cast<float>(2.0 * std::atan(0.5 * scan_.height / scan_.fy)), data, size);
       case ONI_STREAM_PROPERTY_MIRRORING:
         return put(static_cast<OniBool>(FALSE), data, size);
+      // OpenNI2's recorder stores these with the stream, and Debian's .oni player drops
+      // every frame of a stream recorded without them.
+      case ONI_STREAM_PROPERTY_STRIDE:
+        return put(static_cast<int>(scan_.width * (type_ == ONI_SENSOR_DEPTH ? 2 : 3)), data, size);
+      case ONI_STREAM_PROPERTY_CROPPING: {
+        OniCropping none{};
+        none.enabled = FALSE;
+        return put(none, data, size);
+      }
       case ONI_STREAM_PROPERTY_MAX_VALUE:
         return put(static_cast<int>(10000), data, size);
       case ONI_STREAM_PROPERTY_MIN_VALUE:

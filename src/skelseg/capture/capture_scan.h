@@ -13,13 +13,16 @@
 //      camera's: board_to_world * camera_to_board * depth_to_color.
 //      `skelseg run --scan` takes the folder as it is.
 // Frames: depth and colour frames are paired when their timestamps are within
-//   max_pair_dt_s (the older of an unpaired two is dropped); a pair whose colour frame
+//   max_pair_dt_s (the older of an unpaired two is dropped and counted as unpaired; gaps
+//   in a stream's frame numbers are counted as lost); a pair whose colour frame
 //   does not show the board (estimate_board_pose.h) is dropped and counted, with its
 //   reason, in the log and capture.json. Reading stops after max_frames pairs or when
 //   no frame arrives for end_of_stream_s (a recording's end). Board detection and image
 //   writing run on TBB workers while the next frames are read. With record_oni, OpenNI2's
 //   recorder writes the raw streams (every frame, board or not) to an .oni file that
-//   capture can read again later (--device FILE.oni).
+//   capture can read again later (--device FILE.oni), and recording_calibration_path()
+//   beside it: a recording keeps no registration mode, so reading it back needs that
+//   file as the calibration.
 // Errors (InputError, exit code 2): a board or calibration file that does not parse;
 //   no device, no colour stream, ... (open_capture_device.h); a calibration whose sizes
 //   differ from the streams'; fewer than min_frames frames with the board; a non-empty
@@ -57,5 +60,9 @@ struct CaptureResult {
 };
 
 CaptureResult capture_scan(const CaptureOptions& options);
+
+// Where capture with record_oni writes the recording's calibration (skelseg-calibration/1,
+// the cameras as recorded, registered or not): "rec.oni" -> "rec.calibration.json".
+std::filesystem::path recording_calibration_path(const std::filesystem::path& oni);
 
 }  // namespace skelseg

@@ -128,15 +128,13 @@ std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool 
     if (!dev->registered) {
       throw InputError(name, "registration",
                        dev->is_recording
-                           ? "the recording's depth is not registered to colour: give --calibration with "
-                             "depth_intrinsics and depth_to_color"
+                           ? "a recording keeps no registration mode: give --calibration with depth_intrinsics and "
+                             "depth_to_color (capture --record-oni writes NAME.calibration.json beside NAME.oni)"
                            : "the device cannot register depth to colour: give --calibration with "
                              "depth_intrinsics and depth_to_color");
     }
   }
   dev->device.setDepthColorSyncEnabled(true);  // best effort: pairs are matched by timestamp anyway
-  if (dev->depth.start() != openni::STATUS_OK) throw InputError(name, "depth", "the depth stream does not start: " + openni_reason());
-  if (dev->color.start() != openni::STATUS_OK) throw InputError(name, "color", "the colour stream does not start: " + openni_reason());
   dev->color_intrinsics = intrinsics_of(dev->color);
   dev->depth_intrinsics = dev->registered ? dev->color_intrinsics : intrinsics_of(dev->depth);
   if (dev->is_recording && dev->device.getPlaybackControl()) {

@@ -1,12 +1,13 @@
 // Opens an OpenNI2 device (or an .oni recording) for capture: depth and colour
-// streams started, depth registered to colour when asked, and what the device says
+// streams created (not started: the caller attaches its listeners first, so no frame
+// goes by unseen), depth registered to colour when asked, and what the device says
 // about its cameras.
 //
 // In : a device URI (empty: the first device OpenNI2 finds; a path ending in .oni or
 //      naming an existing file: that recording, played once at full speed), whether
 //      depth must be registered to colour by the device (false when a calibration
 //      file gives the depth camera's own intrinsics and depth_to_color).
-// Out: CaptureDevice: the open device and its running streams; the colour stream's
+// Out: CaptureDevice: the open device and its streams; the colour stream's
 //      intrinsics from its fields of view (fx = w / (2 tan(hfov / 2)), likewise fy;
 //      principal point at the image centre; no distortion: OpenNI2 reports none);
 //      the depth stream's intrinsics likewise; depth_scale from the depth pixel format
@@ -15,6 +16,7 @@
 // Errors (InputError, exit code 2, naming the device): no device found, the device
 //      does not open, it has no colour (or no depth) stream, a stream does not start,
 //      depth-to-colour registration is needed but not supported.
+//      (A stream that does not start is the caller's to report.)
 #pragma once
 
 #include <OpenNI.h>
