@@ -9,7 +9,10 @@
 // system's OpenNI2 setup is never touched.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -18,6 +21,7 @@
 #include "skelseg/core/error.h"
 #include "skelseg/fusion/fuse_tsdf.h"
 #include "skelseg/io/read_scan.h"
+#include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
 #include "support/testing.h"
 
@@ -30,14 +34,39 @@ namespace {
 constexpr const char* kBoard = R"({"format": "skelseg-board/1", "type": "charuco", "dictionary": "DICT_4X4_50",
   "squares_x": 7, "squares_y": 7, "square_length": 0.05, "marker_length": 0.037})";
 
+// The synthetic scan with the board, made once per build of this test and shared by its
+// processes (ctest runs every test in its own): a folder keyed by this executable's path
+// and modification time, renamed into place whole, so a reader never sees half of it.
+fs::path shared_synth_scan(const fs::path& board_file) {
+  const fs::path exe = fs::canonical("/proc/self/exe");
+  const std::string key = std::to_string(std::hash<std::string>()(exe.string()) % 1000000007);
+  const std::string stamp = std::to_string(fs::last_write_time(exe).time_since_epoch().count());
+  const fs::path base = fs::temp_directory_path() / "skelseg-tests";
+  const fs::path dir = base / ("capture-synth-" + key + "-" + stamp);
+  if (fs::exists(dir / "board.json")) return dir;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(base, ec)) {  // this test's older builds
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("capture-synth-" + key + "-", 0) == 0 && entry.path() != dir) fs::remove_all(entry.path(), ec);
+  }
+  SynthOptions options;
+  options.cameras = 24;
+  options.rings = 2;
+  options.surface_candidates = 1000;  // the tests measure against the primitives, not the samples
+  options.board = read_marker_board(board_file);
+  const fs::path staging = base / ("capture-synth-" + key + "-" + stamp + ".tmp-" + std::to_string(::getpid()));
+  synth_scan(options, staging);
+  fs::rename(staging, dir, ec);  // another process may have won the race: then use its folder
+  if (ec) fs::remove_all(staging, ec);
+  return dir;
+}
+
 class CaptureTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<ScratchDir>("capture");
     write_text(*dir_ / "board.json", kBoard);
-    const CommandResult synth = run_skelseg({"synth", "--out", (*dir_ / "synth").string(), "--cameras", "24",
-                                             "--rings", "2", "--board", (*dir_ / "board.json").string()});
-    ASSERT_EQ(synth.exit_code, 0) << synth.output;
+    fs::create_directory_symlink(shared_synth_scan(*dir_ / "board.json"), *dir_ / "synth");
     // A private OpenNI2: the library, and beside it OpenNI2/Drivers/ with our driver and
     // Debian's file driver (for .oni playback).
     const fs::path ni = *dir_ / "openni2";
@@ -51,10 +80,10 @@ class CaptureTest : public ::testing::Test {
 
   // Runs skelseg under the private OpenNI2; `env` adds variables ("A=b C=d").
   static CommandResult run_with_openni(const std::string& env, const std::vector<std::string>& args) {
-    std::string cmd = "env LD_LIBRARY_PATH='" + (*dir_ / "openni2").string() + "' SKELSEG_SYNTH_FPS=15 " + env + " '" +
+    std::string cmd = "env LD_LIBRARY_PATH='" + (*dir_ / "openni2").string() + "' SKELSEG_SYNTH_LOCKSTEP=1 " + env + " '" +
                       skelseg_binary().string() + "'";
     for (const auto& a : args) cmd += " '" + a + "'";
-    if (args[0] == "capture" || args[0] == "run") cmd += " --stream-timeout 0.6";
+    if (args[0] == "capture" || args[0] == "run") cmd += " --stream-timeout 1";
     return run_shell(cmd + " 2>&1");
   }
   static std::string synth_uri() { return "skelseg-synth:" + (*dir_ / "synth").string(); }
@@ -88,9 +117,8 @@ TEST_F(CaptureTest, PosesFromTheBoardMatchTheGeneratorsTruth) {
   EXPECT_NEAR(cap.depth_intrinsics.fx, truth.depth_intrinsics.fx, 1e-3);
   EXPECT_NEAR(cap.depth_intrinsics.cy, truth.depth_intrinsics.cy, 1e-9);
   EXPECT_EQ(cap.depth_intrinsics.width, 640);
-  // Every frame shows the board; at 15 fps none should be lost, but a loaded machine may
-  // stall the reader past a frame or two (capture.json counts them as lost).
-  ASSERT_GE(cap.frames.size(), truth.frames.size() - 4);
+  // Every frame shows the board, and the camera in lockstep loses none.
+  ASSERT_EQ(cap.frames.size(), truth.frames.size());
   std::map<long, const ScanFrame*> by_time;
   for (const auto& f : truth.frames) by_time[std::lround(f.time * 30)] = &f;
   double worst_mm = 0, worst_deg = 0;
@@ -185,7 +213,7 @@ TEST_F(CaptureTest, RunTakesACaptureSourceAndRunsThePipelineOnTheRecording) {
                     (*dir_ / "world_annotations.json").string(), "--out", out.string(), "--config",
                     (*dir_ / "small.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_GE(read_scan(rec).frames.size(), 20u);  // the recording is kept for batch reruns
+  EXPECT_EQ(read_scan(rec).frames.size(), 24u);  // the recording is kept for batch reruns
   const nlohmann::json report = nlohmann::json::parse(read_text(out / "report.json"));
   EXPECT_EQ(report["format"], "skelseg-report/1");
   EXPECT_TRUE(fs::exists(out / (report["name"].get<std::string>() + ".glb")));
@@ -208,11 +236,10 @@ TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
                                                (*dir_ / "synth" / "board.json").string(), "--calibration",
                                                (*dir_ / "capture.calibration.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // The played-back scan is the live one: same images, same poses, frame for frame (matched
-  // by time: either reader may have lost a frame or two on a loaded machine).
+  // The played-back scan is the live one: same images, same poses, frame for frame.
   const Scan live = read_scan(captured());
   const Scan played = read_scan(*dir_ / "from-oni");
-  ASSERT_GE(played.frames.size(), 20u);
+  ASSERT_EQ(played.frames.size(), live.frames.size());
   std::map<long, const ScanFrame*> live_by_time;
   for (const auto& f : live.frames) live_by_time[std::lround(f.time * 30)] = &f;
   size_t matched = 0;
@@ -223,7 +250,7 @@ TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
     EXPECT_LT((f.camera_to_world.matrix() - it->second->camera_to_world.matrix()).norm(), 1e-9);
     EXPECT_EQ(read_text(f.depth), read_text(it->second->depth));
   }
-  EXPECT_GE(matched, 18u);
+  EXPECT_EQ(matched, live.frames.size());
   EXPECT_EQ(played.depth_intrinsics.fx, live.depth_intrinsics.fx);
 }
 

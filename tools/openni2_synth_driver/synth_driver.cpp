@@ -8,7 +8,10 @@
 // Devices: every folder in SKELSEG_SYNTH_SCANS (':'-separated) is announced at
 // initialisation with the URI "skelseg-synth:FOLDER"; such a URI is also accepted by
 // tryDevice. SKELSEG_SYNTH_SENSORS=depth makes the devices depth-only (no colour
-// sensor), for testing the capture's error path.
+// sensor), for testing the capture's error path. SKELSEG_SYNTH_LOCKSTEP=1 serves the
+// next frame pair only when the reader has taken the last (OpenNI2 pokes the device
+// through tryManualTrigger while a reader waits with nothing unread), so tests on a
+// loaded machine lose no frame; otherwise frames come at SKELSEG_SYNTH_FPS, as a camera.
 // Field of view: 2 atan(w / (2 fx)) horizontally, likewise vertically, so a reader
 // that takes the principal point at the image centre recovers the scan's intrinsics.
 //
@@ -78,7 +81,8 @@ bool colour_enabled() {
 
 class SynthStream : public oni::driver::StreamBase {
  public:
-  SynthStream(OniSensorType type, const ScanSource& scan, int fps) : type_(type), scan_(scan), fps_(fps) {}
+  SynthStream(OniSensorType type, const ScanSource& scan, int fps, std::atomic<long>* raised)
+      : type_(type), scan_(scan), fps_(fps), raised_(raised) {}
 
   OniStatus start() override {
     running_ = true;
@@ -166,6 +170,7 @@ class SynthStream : public oni::driver::StreamBase {
     frame->croppingEnabled = FALSE;
     frame->cropOriginX = frame->cropOriginY = 0;
     frame->stride = scan_.width * bpp;
+    ++*raised_;  // before raising: a reader that has this frame sees the count include it
     raiseNewFrame(frame);
     getServices().releaseFrame(frame);
   }
@@ -182,6 +187,7 @@ class SynthStream : public oni::driver::StreamBase {
   OniSensorType type_;
   const ScanSource& scan_;
   int fps_;
+  std::atomic<long>* raised_;
   std::atomic<bool> running_{false};
 };
 
@@ -191,6 +197,8 @@ class SynthDevice : public oni::driver::DeviceBase {
     const char* f = std::getenv("SKELSEG_SYNTH_FPS");
     fps_ = f ? std::max(1, std::atoi(f)) : 30;
     with_color_ = colour_enabled();
+    const char* lockstep = std::getenv("SKELSEG_SYNTH_LOCKSTEP");
+    lockstep_ = lockstep && std::string(lockstep) == "1";
     depth_mode_ = stream_mode(ONI_PIXEL_FORMAT_DEPTH_1_MM);
     color_mode_ = stream_mode(ONI_PIXEL_FORMAT_RGB888);
     sensors_[0] = {ONI_SENSOR_DEPTH, 1, &depth_mode_};
@@ -215,7 +223,7 @@ class SynthDevice : public oni::driver::DeviceBase {
   oni::driver::StreamBase* createStream(OniSensorType type) override {
     if (type != ONI_SENSOR_DEPTH && !(type == ONI_SENSOR_COLOR && with_color_)) return nullptr;
     std::lock_guard<std::mutex> lock(mutex_);
-    auto* s = new SynthStream(type, scan_, fps_);
+    auto* s = new SynthStream(type, scan_, fps_, &raised_);
     (type == ONI_SENSOR_DEPTH ? depth_ : color_) = s;
     wake_.notify_all();
     return s;
@@ -226,6 +234,15 @@ class SynthDevice : public oni::driver::DeviceBase {
     if (stream == depth_) depth_ = nullptr;
     if (stream == color_) color_ = nullptr;
     delete stream;
+  }
+
+  // OpenNI2 pokes the device while a reader waits for frames and none is unread.
+  // The poke remembers how many frames had been raised: one that comes before the
+  // last frame of a pair was out does not release the next pair.
+  OniStatus tryManualTrigger() override {
+    poked_at_ = raised_.load();
+    wake_.notify_all();
+    return ONI_STATUS_OK;
   }
 
   OniBool isImageRegistrationModeSupported(OniImageRegistrationMode) override { return TRUE; }
@@ -269,7 +286,16 @@ class SynthDevice : public oni::driver::DeviceBase {
         due = std::chrono::steady_clock::now();
         continue;
       }
-      if (wake_.wait_until(lock, due, [this] { return quit_; })) break;
+      if (lockstep_) {
+        // The next pair only once the reader has taken the last one (its wait poked us
+        // after both frames were out): a slow reader loses nothing.
+        if (next > 0 && !wake_.wait_for(lock, std::chrono::milliseconds(10),
+                                         [this] { return quit_ || poked_at_.load() >= raised_.load(); }))
+          continue;
+        if (quit_) break;
+      } else if (wake_.wait_until(lock, due, [this] { return quit_; })) {
+        break;
+      }
       const int i = static_cast<int>(next++);
       due += std::chrono::microseconds(1000000 / fps_);
       if (depth_) {
@@ -294,6 +320,8 @@ class SynthDevice : public oni::driver::DeviceBase {
   ScanSource scan_;
   int fps_ = 30;
   bool with_color_ = true;
+  bool lockstep_ = false;
+  std::atomic<long> raised_{0}, poked_at_{-1};  // frames raised; raised_ at the last poke
   OniVideoMode depth_mode_, color_mode_;
   OniSensorInfo sensors_[2];
   OniImageRegistrationMode registration_ = ONI_IMAGE_REGISTRATION_OFF;

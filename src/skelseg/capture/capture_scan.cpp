@@ -4,10 +4,6 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
-#include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <mutex>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -80,61 +76,6 @@ cv::Mat copy_frame(const openni::VideoFrameRef& f, int type) {
   return view.clone();
 }
 
-// Every frame of both streams, copied in OpenNI2's new-frame callbacks (on the thread
-// that raises them), so none is lost when the reader falls behind: polling a VideoStream
-// only ever sees its latest frame.
-class FrameQueue {
- public:
-  struct Frame {
-    bool depth = false;
-    cv::Mat image;
-    uint64_t timestamp = 0;
-    int index = 0;  // the device's frame number
-  };
-
-  void push(Frame frame) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      frames_.push_back(std::move(frame));
-    }
-    ready_.notify_one();
-  }
-
-  // The next frame, or false after `timeout` without one.
-  bool pop(std::chrono::milliseconds timeout, Frame* out) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!ready_.wait_for(lock, timeout, [this] { return !frames_.empty(); })) return false;
-    *out = std::move(frames_.front());
-    frames_.pop_front();
-    return true;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable ready_;
-  std::deque<Frame> frames_;
-};
-
-// One per stream: an OpenNI2 listener holds a single registration.
-class StreamListener : public openni::VideoStream::NewFrameListener {
- public:
-  StreamListener(FrameQueue& queue, bool depth) : queue_(queue), depth_(depth) {}
-  void onNewFrame(openni::VideoStream& stream) override {
-    openni::VideoFrameRef f;
-    if (stream.readFrame(&f) != openni::STATUS_OK || !f.isValid()) return;
-    FrameQueue::Frame frame;
-    frame.depth = depth_;
-    frame.image = copy_frame(f, depth_ ? CV_16UC1 : CV_8UC3);
-    frame.timestamp = f.getTimestamp();
-    frame.index = f.getFrameIndex();
-    queue_.push(std::move(frame));
-  }
-
- private:
-  FrameQueue& queue_;
-  bool depth_;
-};
-
 }  // namespace
 
 std::filesystem::path recording_calibration_path(const std::filesystem::path& oni) {
@@ -204,38 +145,39 @@ CaptureResult capture_scan(const CaptureOptions& o) {
   }
 
   // Read pairs until max_frames or the end of the stream.
-  FrameQueue queue;
-  StreamListener depth_listener(queue, true), color_listener(queue, false);
-  dev->depth.addNewFrameListener(&depth_listener);
-  dev->color.addNewFrameListener(&color_listener);
-  auto detach = [&] {
-    dev->depth.removeNewFrameListener(&depth_listener);
-    dev->color.removeNewFrameListener(&color_listener);
-  };
   const std::string device_name = o.device.empty() ? std::string("--device") : o.device;
   if (dev->depth.start() != openni::STATUS_OK || dev->color.start() != openni::STATUS_OK) {
-    detach();
     throw InputError(device_name, "", std::string("the streams do not start: ") + openni::OpenNI::getExtendedError());
   }
+  openni::VideoStream* streams[2] = {&dev->depth, &dev->color};
   Pending depth, color;
   int pairs = 0, unpaired = 0, lost = 0, last_depth_index = -1, last_color_index = -1;
-  const auto timeout = std::chrono::milliseconds(std::lround(o.end_of_stream_s * 1000.0));
+  const int timeout_ms = static_cast<int>(std::lround(o.end_of_stream_s * 1000.0));
   const auto max_dt_us = static_cast<uint64_t>(std::llround(o.max_pair_dt_s * 1e6));
   std::string stop_reason = "frame limit";
   try {
     while (pairs < o.max_frames) {
-      FrameQueue::Frame frame;
-      if (!queue.pop(timeout, &frame)) {
+      // Waiting also tells a manually triggered source (an .oni played at speed -1, the
+      // synthetic camera in lockstep) that the reader is ready for the next frame.
+      int ready = -1;
+      const openni::Status status = openni::OpenNI::waitForAnyStream(streams, 2, &ready, timeout_ms);
+      if (status == openni::STATUS_TIME_OUT) {
         stop_reason = "end of stream";
         break;
       }
-      // Frames the device numbered but OpenNI2 never handed over (a reader that fell behind).
-      int& last = frame.depth ? last_depth_index : last_color_index;
-      if (last >= 0 && frame.index > last + 1) lost += frame.index - last - 1;
-      last = frame.index;
-      Pending& slot = frame.depth ? depth : color;
-      slot.image = std::move(frame.image);
-      slot.timestamp = frame.timestamp;
+      if (status != openni::STATUS_OK || ready < 0) {
+        stop_reason = std::string("stream error: ") + openni::OpenNI::getExtendedError();
+        break;
+      }
+      openni::VideoFrameRef frame;
+      if (streams[ready]->readFrame(&frame) != openni::STATUS_OK || !frame.isValid()) continue;
+      // A stream only holds its latest frame: gaps in its numbers are frames a slow reader lost.
+      int& last = ready == 0 ? last_depth_index : last_color_index;
+      if (last >= 0 && frame.getFrameIndex() > last + 1) lost += frame.getFrameIndex() - last - 1;
+      last = frame.getFrameIndex();
+      Pending& slot = ready == 0 ? depth : color;
+      slot.image = copy_frame(frame, ready == 0 ? CV_16UC1 : CV_8UC3);
+      slot.timestamp = frame.getTimestamp();
       slot.valid = true;
       if (!depth.valid || !color.valid) continue;
       const uint64_t dt = depth.timestamp > color.timestamp ? depth.timestamp - color.timestamp
@@ -251,11 +193,9 @@ CaptureResult capture_scan(const CaptureOptions& o) {
       depth.valid = color.valid = false;
     }
   } catch (...) {
-    detach();
     workers.wait();
     throw;
   }
-  detach();
   workers.wait();
   if (o.record_oni) {
     recorder.stop();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <mutex>
 
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
@@ -10,7 +11,9 @@ namespace skelseg {
 
 namespace {
 
-// OpenNI2 is initialised once per process and shut down with the last device.
+// OpenNI2 is initialised once per process and shut down with the last device (a daemon
+// may capture from several workers).
+std::mutex g_openni_mutex;
 int g_openni_users = 0;
 
 std::string openni_reason() {
@@ -54,15 +57,19 @@ CaptureDevice::~CaptureDevice() {
   depth.destroy();
   color.destroy();
   device.close();
+  std::lock_guard<std::mutex> lock(g_openni_mutex);
   if (--g_openni_users == 0) openni::OpenNI::shutdown();
 }
 
 std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool require_registration) {
-  if (g_openni_users == 0 && openni::OpenNI::initialize() != openni::STATUS_OK) {
-    throw InternalError("OpenNI2 does not initialise: " + openni_reason());
+  {
+    std::lock_guard<std::mutex> lock(g_openni_mutex);
+    if (g_openni_users == 0 && openni::OpenNI::initialize() != openni::STATUS_OK) {
+      throw InternalError("OpenNI2 does not initialise: " + openni_reason());
+    }
+    ++g_openni_users;
   }
-  ++g_openni_users;
-  auto dev = std::make_unique<CaptureDevice>();
+  auto dev = std::make_unique<CaptureDevice>();  // from here on, its destructor balances the count
   const std::string name = uri.empty() ? std::string("--device") : uri;
 
   if (uri.empty()) {
@@ -86,7 +93,12 @@ std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool 
   dev->is_recording = dev->device.isFile();
   if (dev->is_recording) {
     openni::PlaybackControl* playback = dev->device.getPlaybackControl();
-    if (playback) playback->setRepeatEnabled(false);  // played once; its end ends the capture
+    if (playback) {
+      playback->setRepeatEnabled(false);  // played once; its end ends the capture
+      // Manual speed: the player sends a frame each time the reader waits for one, so a
+      // recording is read whole (and as fast as the reader goes), never dropping frames.
+      playback->setSpeed(-1.0f);
+    }
   }
   if (!dev->device.hasSensor(openni::SENSOR_DEPTH)) throw InputError(name, "depth", "the device has no depth stream");
   if (!dev->device.hasSensor(openni::SENSOR_COLOR)) {

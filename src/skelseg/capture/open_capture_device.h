@@ -4,7 +4,8 @@
 // about its cameras.
 //
 // In : a device URI (empty: the first device OpenNI2 finds; a path ending in .oni or
-//      naming an existing file: that recording, played once at full speed), whether
+//      naming an existing file: that recording, played once, one frame each time the reader
+//      waits for one: none is dropped), whether
 //      depth must be registered to colour by the device (false when a calibration
 //      file gives the depth camera's own intrinsics and depth_to_color).
 // Out: CaptureDevice: the open device and its streams; the colour stream's
