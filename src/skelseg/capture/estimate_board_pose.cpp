@@ -63,14 +63,34 @@ BoardPose estimate_board_pose(const cv::Mat& rgb, const Intrinsics& K, const Mar
     return pose;
   }
   cv::solvePnPRefineLM(object, image, camera, distortion, rvec, tvec);
-  std::vector<cv::Point2f> reprojected;
-  cv::projectPoints(object, rvec, tvec, camera, distortion, reprojected);
-  double sum = 0;
-  for (size_t i = 0; i < image.size(); ++i) {
-    const cv::Point2f d = reprojected[i] - image[i];
-    sum += d.dot(d);
+  auto residuals = [&] {
+    std::vector<cv::Point2f> reprojected;
+    cv::projectPoints(object, rvec, tvec, camera, distortion, reprojected);
+    std::vector<double> r(image.size());
+    for (size_t i = 0; i < image.size(); ++i) r[i] = cv::norm(reprojected[i] - image[i]);
+    return r;
+  };
+  // One pass against outliers: a marker half hidden by the toy gives corners that are
+  // off by pixels. Drop them and refit when enough points remain.
+  std::vector<double> r = residuals();
+  std::vector<cv::Point3f> kept_object;
+  std::vector<cv::Point2f> kept_image;
+  for (size_t i = 0; i < r.size(); ++i) {
+    if (r[i] <= options.outlier_px) {
+      kept_object.push_back(object[i]);
+      kept_image.push_back(image[i]);
+    }
   }
-  pose.rms_px = std::sqrt(sum / image.size());
+  if (kept_object.size() < object.size() && static_cast<int>(kept_object.size()) >= options.min_points) {
+    object.swap(kept_object);
+    image.swap(kept_image);
+    cv::solvePnPRefineLM(object, image, camera, distortion, rvec, tvec);
+    r = residuals();
+  }
+  pose.points = static_cast<int>(object.size());
+  double sum = 0;
+  for (double e : r) sum += e * e;
+  pose.rms_px = std::sqrt(sum / r.size());
   if (!(pose.rms_px <= options.max_rms_px)) {
     pose.why_not = "the pose fit's RMS error is " + std::to_string(pose.rms_px) + " px, above " +
                    std::to_string(options.max_rms_px);

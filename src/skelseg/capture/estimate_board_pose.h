@@ -9,7 +9,8 @@
 //   sub-pixel refines its chessboard corners and fits the pose to them (the corners
 //   are far more precise than the marker outlines); a grid board fits the pose to the
 //   markers' sub-pixel refined corners. The fit is polished by Levenberg-Marquardt
-//   (cv::solvePnPRefineLM). A frame is refused when too few markers or points are
+//   (cv::solvePnPRefineLM), then refitted once without the points off by more than
+//   outlier_px (corners of markers partly hidden). A frame is refused when too few markers or points are
 //   seen, the points are collinear, or the RMS error is above max_rms_px.
 #pragma once
 
@@ -26,7 +27,8 @@ namespace skelseg {
 struct BoardPoseOptions {
   int min_markers = 3;       // markers detected, at least
   int min_points = 8;        // ChArUco corners (or 4 per marker for a grid) in the fit, at least
-  double max_rms_px = 1.0;   // px, largest accepted RMS reprojection error
+  double outlier_px = 2.0;   // px, points farther off after the first fit are dropped, then a refit
+  double max_rms_px = 1.0;   // px, largest accepted RMS reprojection error (after the refit)
 };
 
 struct BoardPose {
