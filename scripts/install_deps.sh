@@ -13,9 +13,12 @@ build_packages=(
 # Tools the tests and benchmarks use as judges or peers.
 # blender imports the .fbx/.glb (scripts/blender_check_rig.py), chromium opens report.html,
 # nodejs runs the pinned Khronos glTF validator (tools/gltf_validator).
+# slurm-wlm (slurmctld, slurmd, slurm-client) and munge: tests/test_farm_slurm.cpp starts
+# a one-node Slurm of its own (its own config, state and munge socket; no system service).
 tool_packages=(
   libopenvdb-tools python3-open3d python3-scikit-fmm python3-numpy
   blender chromium nodejs
+  slurm-wlm slurm-client munge
 )
 
 want=("${build_packages[@]}")

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "add_farm_commands.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
 #include "skelseg/core/json_reader.h"
@@ -120,10 +121,16 @@ void add_run(CLI::App& app, int* result) {
   sub->add_option("--scan", *scan, "Scan folder: skelseg-scan/1 (scan.json), TUM RGB-D or 7-Scenes layout")
       ->required();
   sub->add_option("--annotations", *annotations, "annotations.json (skelseg-annotations/1)")->required();
-  sub->add_option("--out", *out, "Output folder")->required();
+  sub->add_option("--out", *out, "Output folder (required, except for a partial run)");
   sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
   sub->add_option("--cache", *cache, "Stage cache folder (must exist; may be shared by many jobs and hosts)");
   sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
+  sub->add_option("--until", spec->until,
+                  "Partial run (farm steps sharing --cache): only these stage ids (comma-separated) and what "
+                  "they need; results go to the cache only, no --out")
+      ->delimiter(',');
+  sub->add_option("--item", spec->item,
+                  "With --until: a per-item stage named there runs only this item (a bone, \"parent->child\")");
   sub->callback([=] {
     *result = guarded([=] {
       spec->scan = *scan;
@@ -133,6 +140,7 @@ void add_run(CLI::App& app, int* result) {
       if (!cache->empty()) spec->cache = fs::path(*cache);
       if (!pipeline->empty()) spec->pipeline = fs::path(*pipeline);
       JobResult r = run_job(*spec);
+      if (!spec->until.empty()) std::cout << r.report.dump() << "\n";  // a partial run: its stage records
       for (const auto& [kind, path] : r.outputs) std::cout << kind << "\t" << path.string() << "\n";
       return kExitOk;
     });
@@ -215,6 +223,7 @@ int main(int argc, char** argv) {
   add_fuse(app, &result);
   add_synth(app, &result);
   add_config(app, &result);
+  add_farm_commands(app, &result, guarded);
 
   try {
     app.parse(argc, argv);

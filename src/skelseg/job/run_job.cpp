@@ -158,9 +158,19 @@ JobResult run_job(const JobSpec& spec) {
                     : parse_pipeline(nlohmann::json::parse(builtin_pipeline_scan_to_rig()),
                                      "pipelines/scan_to_rig.json (built in)", registry, sources);
 
+  const bool partial = !spec.until.empty();
+  if (partial && !spec.cache)
+    throw InputError("--until", "", "a partial run needs --cache: its results are kept only there");
+  if (partial && !spec.out.empty())
+    throw InputError("--until", "", "a partial run writes no outputs; leave out --out (" + spec.out.string() + ")");
+  if (!partial && !spec.item.empty())
+    throw InputError("--item", "", "an item is run only by a partial run (--until STAGE_ID)");
+  if (!partial && spec.out.empty()) throw InputError("--out", "", "an output folder is required");
   std::optional<StageCache> cache;
   if (spec.cache) cache.emplace(*spec.cache);
-  OutputFolder out(spec.out);  // checks the folder can be made before the work starts
+  // Checks the folder can be made before the work starts.
+  std::optional<OutputFolder> out_folder;
+  if (!partial) out_folder.emplace(spec.out);
 
   log_info("job_started", "job started",
            {{"scan", spec.scan.string()}, {"name", scan.name}, {"frames", scan.frames.size()},
@@ -169,6 +179,8 @@ JobResult run_job(const JobSpec& spec) {
   // 2. Run the pipeline.
   ArtifactMap inputs = {{"scan", make_artifact(scan)}, {"annotations", make_artifact(annotations)}};
   RunSettings settings;
+  settings.only_nodes = spec.until;
+  settings.only_item = spec.item;
   settings.cache = cache ? &*cache : nullptr;
   settings.cache_scope = scan.name;
   settings.on_event = [](const StageEvent& e) {
@@ -185,8 +197,17 @@ JobResult run_job(const JobSpec& spec) {
   };
   PipelineResult result = with_config_file(config_name, [&] { return run_pipeline(pipeline, inputs, options, settings); });
 
-  // 3. Outputs, then the report, into the temp folder; then swap it into place.
   JobResult job;
+  if (partial) {
+    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    job.report = {{"format", "skelseg-report/1"}, {"name", scan.name}, {"pipeline", pipeline.name},
+                  {"partial", {{"until", spec.until}, {"item", spec.item}}},
+                  {"stages", stage_records_json(result.records)}, {"wall_s", wall}};
+    log_info("job_finished", "partial job finished", {{"until", spec.until}, {"item", spec.item}, {"wall_s", wall}});
+    return job;
+  }
+  // 3. Outputs, then the report, into the temp folder; then swap it into place.
+  OutputFolder& out = *out_folder;
   nlohmann::json outputs = nlohmann::json::object();
   nlohmann::json sections = nlohmann::json::object();
   const ReportFigures* html_figures = nullptr;

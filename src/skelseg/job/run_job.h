@@ -7,6 +7,10 @@
 // against the scan, config, pipeline, cache directory), so bad input fails fast with
 // an InputError (exit code 2). Outputs are written to a sibling temp folder and swapped
 // in by rename: a killed job leaves the previous outputs or none, never half of them.
+// A partial run (spec.until, for farm steps that share a cache: docs in README "Farm")
+// runs only the named stage ids and what they need, storing every result in the cache;
+// it writes no outputs and needs a cache (no cache, or an out folder, is an InputError).
+// A later whole run with the same cache finds those results there.
 #pragma once
 
 #include <filesystem>
@@ -15,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace skelseg {
 
@@ -25,6 +30,10 @@ struct JobSpec {
   std::optional<std::filesystem::path> config;    // options JSON (configs/default.json's shape)
   std::optional<std::filesystem::path> cache;     // stage cache folder (must exist)
   std::optional<std::filesystem::path> pipeline;  // pipeline JSON; default: the built-in scan_to_rig
+  // Partial run: only these stage ids (and their upstream); `item` restricts a per-item
+  // stage among them to that item (a bone "parent->child"). See RunSettings.
+  std::vector<std::string> until;
+  std::string item;
 };
 
 struct JobResult {

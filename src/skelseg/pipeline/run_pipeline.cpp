@@ -7,6 +7,7 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -65,7 +66,9 @@ class Runner {
     }
     std::map<std::string, size_t> index_of;
     for (size_t i = 0; i < pipeline.nodes.size(); ++i) index_of[pipeline.nodes[i].id] = i;
+    choose_needed_nodes(index_of);
     for (size_t i = 0; i < pipeline.nodes.size(); ++i) {
+      if (!nodes_[i].needed) continue;
       for (const auto& in : pipeline.nodes[i].inputs) {
         auto p = index_of.find(in);
         if (p == index_of.end()) continue;
@@ -81,7 +84,7 @@ class Runner {
     // a consumer whose count reached zero, which must not be launched twice.
     std::vector<size_t> roots;
     for (size_t i = 0; i < nodes_.size(); ++i)
-      if (nodes_[i].pending.load() == 0) roots.push_back(i);
+      if (nodes_[i].needed && nodes_[i].pending.load() == 0) roots.push_back(i);
     arena.execute([&] {
       for (size_t i : roots) launch(i);
       group_.wait();
@@ -89,6 +92,7 @@ class Runner {
     if (error_) std::rethrow_exception(error_);
     PipelineResult result;
     for (size_t i = 0; i < nodes_.size(); ++i) {
+      if (!nodes_[i].needed) continue;
       result.outputs[pipeline_.nodes[i].id] = nodes_[i].output;
       for (auto& r : nodes_[i].records) result.records.push_back(std::move(r));
     }
@@ -97,11 +101,51 @@ class Runner {
 
  private:
   struct NodeState {
+    bool needed = true;  // false: outside a partial run's only_nodes and their upstream
+    bool only_item = false;  // runs only settings_.only_item of its items
     std::atomic<int> pending{0};
     std::vector<size_t> consumers;
     ArtifactPtr output;
     std::vector<StageRecord> records;
   };
+
+  // Marks the nodes a partial run needs (all of them for a whole run), checking its ids.
+  void choose_needed_nodes(const std::map<std::string, size_t>& index_of) {
+    if (settings_.only_nodes.empty()) {
+      if (!settings_.only_item.empty())
+        throw InputError(pipeline_.file, "", "an item ('" + settings_.only_item + "') needs the stage that runs it named");
+      return;
+    }
+    for (NodeState& n : nodes_) n.needed = false;
+    std::vector<size_t> todo;
+    bool item_has_stage = false;
+    for (const std::string& id : settings_.only_nodes) {
+      auto it = index_of.find(id);
+      if (it == index_of.end()) {
+        std::string ids;
+        for (const PipelineNode& n : pipeline_.nodes) ids += (ids.empty() ? "" : ", ") + n.id;
+        throw InputError(pipeline_.file, "", "no stage id '" + id + "' in pipeline '" + pipeline_.name +
+                                                 "' (its ids: " + ids + ")");
+      }
+      if (!settings_.only_item.empty() && !pipeline_.nodes[it->second].stage->for_each.empty()) {
+        nodes_[it->second].only_item = true;
+        item_has_stage = true;
+      }
+      todo.push_back(it->second);
+    }
+    if (!settings_.only_item.empty() && !item_has_stage)
+      throw InputError(pipeline_.file, "", "item '" + settings_.only_item + "' given, but none of the stages named runs per item");
+    while (!todo.empty()) {
+      size_t i = todo.back();
+      todo.pop_back();
+      if (nodes_[i].needed) continue;
+      nodes_[i].needed = true;
+      for (const auto& in : pipeline_.nodes[i].inputs) {
+        auto p = index_of.find(in);
+        if (p != index_of.end()) todo.push_back(p->second);
+      }
+    }
+  }
 
   void launch(size_t i) {
     group_.run([this, i] {
@@ -146,6 +190,15 @@ class Runner {
       items = stage.items(inputs, options);
     } catch (...) {
       rethrow_in_stage(node.id, "");
+    }
+    if (state.only_item) {
+      if (std::find(items.begin(), items.end(), settings_.only_item) == items.end()) {
+        std::string known;
+        for (const auto& item : items) known += (known.empty() ? "" : ", ") + item;
+        throw InputError(pipeline_.file, "", "stage '" + node.id + "' has no item '" + settings_.only_item +
+                                                 "' (its items: " + known + ")");
+      }
+      items = {settings_.only_item};
     }
     std::vector<ArtifactPtr> outputs(items.size());
     state.records.resize(items.size());

@@ -43,6 +43,11 @@ struct RunSettings {
   int threads = 0;                    // 0: TBB's default
   // Called on every stage (item) start and finish, never concurrently with itself.
   std::function<void(const StageEvent&)> on_event;
+  // Non-empty: run only these node ids and what they need (upstream); the rest is skipped.
+  std::vector<std::string> only_nodes;
+  // Non-empty (with only_nodes): a fan-out node named in only_nodes runs only this item
+  // (e.g. the bone "l_elbow->l_wrist"); its output is a collection of that one item.
+  std::string only_item;
 };
 
 struct PipelineResult {
