@@ -199,7 +199,7 @@ TEST_F(Farm, ScanArrayHasOneTaskPerScan) {
                         "--farm-dir", farm.string(), "--config", config_.string(), "--max-parallel", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string script = read_text(farm / "scans.sbatch");
-  EXPECT_EQ(lines_matching(script, "^#SBATCH --array=0-2%2$").size(), 1u) << script;
+  EXPECT_EQ(lines_matching(script, "^#SBATCH --array=1-3%2$").size(), 1u) << script;
   EXPECT_EQ(bash_array_size(farm / "scans.sbatch", "SCANS"), 3);
   EXPECT_EQ(bash_array_size(farm / "scans.sbatch", "OUTS"), 3);
   EXPECT_EQ(lines_matching(script, "^SCANS=\\(" + (scans / "a_bear").string() + " " + (scans / "b_dog").string()).size(), 1u)
@@ -207,6 +207,8 @@ TEST_F(Farm, ScanArrayHasOneTaskPerScan) {
   EXPECT_EQ(lines_matching(script, "^OUTS=\\(" + (scratch("outs") / "a_bear").string()).size(), 1u) << script;
   EXPECT_EQ(lines_matching(script, "^CONFIGS=\\(" + config_.string() + " ").size(), 1u) << script;
   EXPECT_EQ(run_shell("bash -n " + sq(farm / "scans.sbatch")).exit_code, 0);
+  for (const char* task : {"0", "4", "x"})  // tasks are 1..3
+    EXPECT_EQ(run_shell("SLURM_ARRAY_TASK_ID=" + std::string(task) + " bash " + sq(farm / "scans.sbatch")).exit_code, 2) << task;
 
   // A manifest: paths relative to it; a typo in a field is an error naming it.
   fs::path manifest = scratch("manifests") / "jobs.json";
@@ -216,7 +218,7 @@ TEST_F(Farm, ScanArrayHasOneTaskPerScan) {
   r = run_skelseg({"farm", "slurm", "scans", "--manifest", manifest.string(), "--farm-dir", scratch("farm-m").string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string m = read_text(scratch("farm-m") / "scans.sbatch");
-  EXPECT_EQ(lines_matching(m, "^#SBATCH --array=0-1$").size(), 1u) << m;
+  EXPECT_EQ(lines_matching(m, "^#SBATCH --array=1-2$").size(), 1u) << m;
   EXPECT_EQ(lines_matching(m, "^OUTS=\\(" + (scratch("manifests") / "o1").string() + " ").size(), 1u) << m;
   EXPECT_EQ(lines_matching(m, "^CONFIGS=\\('' " + config_.string() + "\\)$").size(), 1u) << m;
 
@@ -255,6 +257,20 @@ TEST_F(Farm, PartialRunsNeedACacheAndKnownNames) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   r = with({"--item", bones_[0], "--out", scratch("o").string()});
   EXPECT_EQ(r.exit_code, 2) << r.output;
+  // One bone: its upstream and that bone's field only, the report on stdout.
+  {
+    std::string cmd = "(" + sq(skelseg_binary());
+    for (const auto& a : base) cmd += " " + sq(a);
+    cmd += " --cache " + sq(cache) + " --until distance --item " + sq(bones_[1]) + " 2>/dev/null)";
+    r = run_shell(cmd);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    nlohmann::json partial = nlohmann::json::parse(r.output);
+    std::vector<std::string> ran;
+    for (const auto& s : partial["stages"])
+      ran.push_back(s["name"].get<std::string>() + (s["item"].is_null() ? "" : "[" + s["item"].get<std::string>() + "]"));
+    EXPECT_EQ(ran, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "index", "radii",
+                                             "distance[" + bones_[1] + "]"}));
+  }
   r = with({});  // a whole run still needs --out
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
@@ -411,6 +427,8 @@ class LocalSlurm {
       << "AccountingStorageType=accounting_storage/none\nJobCompType=jobcomp/none\nMpiDefault=none\n"
       << "SelectType=select/cons_tres\nSelectTypeParameters=CR_CPU\nReturnToService=2\n"
       << "SlurmdParameters=config_overrides\n"
+      // Start ready array tasks at once rather than on the default 3 s batch cadence.
+      << "SchedulerParameters=batch_sched_delay=0,sched_min_interval=0\n"
       << "NodeName=localhost NodeAddr=127.0.0.1 CPUs=2 State=UNKNOWN\n"
       << "PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP\n";
     write_text(conf_, c.str());

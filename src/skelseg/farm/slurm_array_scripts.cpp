@@ -21,9 +21,8 @@ FarmScripts slurm_array_scripts(const std::vector<FarmJob>& jobs, const FarmComm
                                 const SlurmOptions& slurm) {
   if (jobs.empty()) throw InputError("--manifest", "", "no jobs");
   const std::string n = std::to_string(jobs.size());
-  std::string s = slurm_sbatch_header(common, slurm, common.job_name + "-scans", "%x-%A_%a.out",
-                                      "0-" + std::to_string(jobs.size() - 1));
-  s += "# " + n + " scans, one array task each: task i runs job i of the lists below.\n";
+  std::string s = slurm_sbatch_header(common, slurm, common.job_name + "-scans", "%x-%A_%a.out", "1-" + n);
+  s += "# " + n + " scans, one array task each: task k runs job k (1-based) of the lists below.\n";
   s += "# Written by `skelseg farm slurm scans`; submit with submit.sh (or sbatch this file).\n";
   s += "set -euo pipefail\n";
   auto optional = [](const std::optional<std::filesystem::path>& p) { return p ? p->string() : std::string(); };
@@ -32,8 +31,12 @@ FarmScripts slurm_array_scripts(const std::vector<FarmJob>& jobs, const FarmComm
   s += bash_array("OUTS", jobs, [](const FarmJob& j) { return j.out.string(); });
   s += bash_array("CONFIGS", jobs, [&](const FarmJob& j) { return optional(j.config); });
   s += bash_array("PIPELINES", jobs, [&](const FarmJob& j) { return optional(j.pipeline); });
-  s += "i=${SLURM_ARRAY_TASK_ID:?not run as a Slurm array task}\n";
-  s += "if [ \"$i\" -ge ${#SCANS[@]} ]; then echo \"task $i: only ${#SCANS[@]} jobs\" >&2; exit 2; fi\n";
+  s += "k=${SLURM_ARRAY_TASK_ID:?not run as a Slurm array task}\n";
+  s += "if ! [[ \"$k\" =~ ^[0-9]+$ ]] || [ \"$k\" -lt 1 ] || [ \"$k\" -gt ${#SCANS[@]} ]; then\n";
+  s += "  echo \"task '$k' is not in 1..${#SCANS[@]}\" >&2\n";
+  s += "  exit 2\n";
+  s += "fi\n";
+  s += "i=$((k - 1))\n";
   s += "args=(--scan \"${SCANS[$i]}\" --annotations \"${ANNOTATIONS[$i]}\" --out \"${OUTS[$i]}\")\n";
   s += "if [ -n \"${CONFIGS[$i]}\" ]; then args+=(--config \"${CONFIGS[$i]}\"); fi\n";
   s += "if [ -n \"${PIPELINES[$i]}\" ]; then args+=(--pipeline \"${PIPELINES[$i]}\"); fi\n";

@@ -3,7 +3,8 @@
 // In : the jobs (read_farm_jobs.h), common settings (binary, farm folder, optional
 //      shared cache), Slurm options.
 // Out: FarmScripts with
-//        scans.sbatch  --array=0-(N-1): task i runs job i (bash arrays of the paths)
+//        scans.sbatch  --array=1-N: task k runs job k, 1-based like the DAG's bone tasks
+//                      (bash arrays of the paths)
 //        submit.sh     sbatch's it and prints the array's job id
 // Errors: InputError for no jobs or bad Slurm options (slurm_sbatch_header.h).
 #pragma once
