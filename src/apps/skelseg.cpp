@@ -11,6 +11,7 @@
 
 #include "skelseg/capture/capture_scan.h"
 #include "skelseg/capture/read_marker_board.h"
+#include "add_farm_commands.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
 #include "skelseg/core/json_reader.h"
@@ -187,12 +188,18 @@ void add_run(CLI::App& app, int* result) {
   for (const char* name : {"--board", "--calibration", "--frames", "--min-frames", "--stream-timeout"})
     sub->get_option(name)->needs(capture_opt);  // never silently ignored
   sub->add_option("--annotations", *annotations, "annotations.json (skelseg-annotations/1)")->required();
-  sub->add_option("--out", *out, "Output folder")->required();
+  sub->add_option("--out", *out, "Output folder (required, except for a partial run)");
   sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
   sub->add_option("--cache", *cache, "Stage cache folder (must exist; may be shared by many jobs and hosts)");
   sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
   auto write_volume = std::make_shared<bool>(false);
   sub->add_flag("--write-volume", *write_volume, "Also write <name>.tsdf.vdb, the fused TSDF (OpenVDB)");
+  sub->add_option("--until", spec->until,
+                  "Partial run (farm steps sharing --cache): only these stage ids (comma-separated) and what "
+                  "they need; results go to the cache only, no --out")
+      ->delimiter(',');
+  sub->add_option("--item", spec->item,
+                  "With --until: a per-item stage named there runs only this item (a bone, \"parent->child\")");
   sub->callback([=] {
     *result = guarded([=] {
       if (capture_opt->count() > 0) {
@@ -213,6 +220,7 @@ void add_run(CLI::App& app, int* result) {
       if (!pipeline->empty()) spec->pipeline = fs::path(*pipeline);
       spec->write_volume = *write_volume;
       JobResult r = run_job(*spec);
+      if (!spec->until.empty()) std::cout << r.report.dump() << "\n";  // a partial run: its stage records
       for (const auto& [kind, path] : r.outputs) std::cout << kind << "\t" << path.string() << "\n";
       return kExitOk;
     });
@@ -296,6 +304,7 @@ int main(int argc, char** argv) {
   add_fuse(app, &result);
   add_synth(app, &result);
   add_config(app, &result);
+  add_farm_commands(app, &result, guarded);
 
   try {
     app.parse(argc, argv);
