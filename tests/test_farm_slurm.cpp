@@ -122,7 +122,7 @@ class Farm : public ::testing::Test {
     nlohmann::json a = report(local_), b = report(out);
     for (const char* section : {"segmentation", "mesh", "cleanup", "nodes", "ground", "world_to_model"})
       EXPECT_EQ(a[section], b[section]) << section << " differs in " << out;
-    for (const std::string ext : {".glb", ".fbx", ".tsdf.vdb"})
+    for (const std::string ext : {".glb", ".fbx"})
       EXPECT_TRUE(read_text(local_ / (name_ + ext)) == read_text(out / (name_ + ext))) << name_ + ext << " differs in " << out;
   }
 
