@@ -309,3 +309,43 @@ TEST_F(CaptureTest, TooFewFramesWithTheBoardIsExitCode2) {
 }
 
 }  // namespace
+
+// Issue 7 item 3, the spool half: a skelsegd job manifest naming a capture source instead
+// of a scan is recorded through the device, then run; the recording is kept.
+TEST_F(CaptureTest, SpoolJobTakesACaptureSource) {
+  write_text(*dir_ / "small.json", R"({"format": "skelseg-config/1", "fusion": {"volume": {"resolution": 64}}})");
+  const Truth truth = read_truth(*dir_ / "synth" / "truth.json");
+  nlohmann::json nodes = nlohmann::json::object();
+  for (size_t n = 0; n < truth.nodes_world.size(); ++n) {
+    const Eigen::Vector3d& p = truth.nodes_world[n];
+    nodes[truth.model.tree.names[n]] = {{"position", {p.x(), p.y(), p.z()}}, {"radius", truth.model.node_radii[n]}};
+  }
+  const Eigen::Vector4d& g = truth.ground_plane_world;
+  write_text(*dir_ / "spool_annotations.json",
+             nlohmann::json({{"format", "skelseg-annotations/1"},
+                             {"ground", {{"plane", {g[0], g[1], g[2], g[3]}}}},
+                             {"skeleton", {{"template", "humanoid"}, {"nodes", nodes}}}})
+                 .dump());
+  const fs::path spool = *dir_ / "spool";
+  fs::create_directories(spool / "incoming");
+  const nlohmann::json manifest = {
+      {"format", "skelseg-job/1"},
+      {"capture", {{"device", synth_uri()}, {"board", (*dir_ / "synth" / "board.json").string()},
+                   {"out", (*dir_ / "spool-capture").string()}}},
+      {"annotations", (*dir_ / "spool_annotations.json").string()},
+      {"config", (*dir_ / "small.json").string()},
+      {"out", (*dir_ / "spool-out").string()}};
+  write_text(spool / "incoming" / "bear.json", manifest.dump());
+  const fs::path skelsegd = skelseg_binary().parent_path() / "skelsegd";
+  const std::string cmd = "env LD_LIBRARY_PATH='" + (*dir_ / "openni2").string() + "' SKELSEG_SYNTH_LOCKSTEP=1 " +
+                          scans_env() + " '" + skelsegd.string() + "' --spool '" + spool.string() +
+                          "' --workers 1 & pid=$!; for i in $(seq 1200); do [ -e '" + (spool / "done" / "bear").string() +
+                          "/report.json' ] || [ -e '" + (spool / "failed" / "bear").string() +
+                          "/error.json' ] && break; sleep 0.1; done; kill -TERM $pid; wait $pid";
+  const CommandResult r = run_shell(cmd + " 2>&1");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(spool / "done" / "bear" / "report.json"))
+      << r.output << (fs::exists(spool / "failed" / "bear" / "error.json") ? read_text(spool / "failed" / "bear" / "error.json") : "");
+  EXPECT_EQ(read_scan(*dir_ / "spool-capture").frames.size(), 24u);
+  EXPECT_TRUE(fs::exists(*dir_ / "spool-out" / "report.json"));
+}

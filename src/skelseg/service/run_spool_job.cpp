@@ -35,11 +35,17 @@ JobOutcome run_spool_job(const fs::path& claimed_manifest, const SpoolJobSetting
   const auto t0 = std::chrono::steady_clock::now();
   JobOutcome outcome;
   StageTracker tracker;
-  bool manifest_read = false;
+  bool manifest_read = false, capturing = false;
   nlohmann::json error = {{"format", "skelseg-job-error/1"}, {"job", settings.job_name}};
   try {
-    JobSpec spec = read_job_manifest(claimed_manifest, settings.display_name, settings.relative_to);
+    std::optional<CaptureOptions> capture;
+    JobSpec spec = read_job_manifest(claimed_manifest, settings.display_name, settings.relative_to, &capture);
     manifest_read = true;
+    if (capture) {  // a capture source: record the scan first, then run on it
+      capturing = true;
+      capture_scan(*capture);
+      capturing = false;
+    }
     spec.cache = settings.cache;
     spec.log_fields = {{"job", settings.job_name}};
     spec.on_stage_event = [&](const StageEvent& e) {
@@ -67,6 +73,7 @@ JobOutcome run_spool_job(const fs::path& claimed_manifest, const SpoolJobSetting
   {
     std::lock_guard<std::mutex> lock(tracker.mutex);
     if (!manifest_read) error["stage"] = "manifest";
+    else if (capturing) error["stage"] = "capture";
     else if (!tracker.any_event) error["stage"] = "inputs";
     else if (!tracker.in_flight.empty()) {
       error["stage"] = tracker.in_flight.begin()->first;
