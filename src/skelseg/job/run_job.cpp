@@ -188,8 +188,9 @@ JobResult run_job(const JobSpec& spec) {
   settings.only_item = spec.item;
   settings.cache = cache ? &*cache : nullptr;
   settings.cache_scope = scan.name;
-  for (const auto& [kind, id] : pipeline.outputs)
-    if (kind != "tsdf_vdb" || spec.write_volume) settings.read_before_return.push_back(id);
+  if (!partial)  // a partial run reads nothing back: its results stay in the cache
+    for (const auto& [kind, id] : pipeline.outputs)
+      if (kind != "tsdf_vdb" || spec.write_volume) settings.read_before_return.push_back(id);
   settings.on_event = [&spec, &with_job](const StageEvent& e) {
     if (e.kind == StageEvent::Kind::started) {
       log_event(LogLevel::kDebug, "stage_started", "stage " + e.id + (e.item.empty() ? "" : " [" + e.item + "]") + " started",
