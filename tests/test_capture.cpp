@@ -45,9 +45,14 @@ fs::path shared_synth_scan(const fs::path& board_file) {
   const fs::path dir = base / ("capture-synth-" + key + "-" + stamp);
   if (fs::exists(dir / "board.json")) return dir;
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(base, ec)) {  // this test's older builds
+  // This test's older builds go; this build's own folders stay, including another
+  // process's staging folder (ctest -j2 runs two of these at once: removing it mid-write
+  // made that process's suite set-up fail, which ctest reports as skipped).
+  const std::string this_build = "capture-synth-" + key + "-" + stamp;
+  for (const auto& entry : fs::directory_iterator(base, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("capture-synth-" + key + "-", 0) == 0 && entry.path() != dir) fs::remove_all(entry.path(), ec);
+    if (name.rfind("capture-synth-" + key + "-", 0) == 0 && name.rfind(this_build, 0) != 0)
+      fs::remove_all(entry.path(), ec);
   }
   SynthOptions options;
   options.cameras = 24;
@@ -100,6 +105,22 @@ class CaptureTest : public ::testing::Test {
       return o;
     }();
     return out;
+  }
+
+  // Annotations in world terms (the board's frame), as a rig with a fixed toy stand would
+  // give them before any frame exists: the ground plane and the nodes' positions.
+  static void write_world_annotations(const fs::path& file) {
+    const Truth truth = read_truth(*dir_ / "synth" / "truth.json");
+    nlohmann::json nodes = nlohmann::json::object();
+    for (size_t n = 0; n < truth.nodes_world.size(); ++n) {
+      const Eigen::Vector3d& p = truth.nodes_world[n];
+      nodes[truth.model.tree.names[n]] = {{"position", {p.x(), p.y(), p.z()}}, {"radius", truth.model.node_radii[n]}};
+    }
+    const Eigen::Vector4d& g = truth.ground_plane_world;
+    write_text(file, nlohmann::json({{"format", "skelseg-annotations/1"},
+                                     {"ground", {{"plane", {g[0], g[1], g[2], g[3]}}}},
+                                     {"skeleton", {{"template", "humanoid"}, {"nodes", nodes}}}})
+                         .dump());
   }
 
   static std::unique_ptr<ScratchDir> dir_;
@@ -192,19 +213,7 @@ TEST_F(CaptureTest, CapturedScanFusesToTheGeneratorsSurface) {
 TEST_F(CaptureTest, RunTakesACaptureSourceAndRunsThePipelineOnTheRecording) {
   // A coarse volume keeps the pipeline quick; the judging of its output is other tests' job.
   write_text(*dir_ / "small.json", R"({"format": "skelseg-config/1", "fusion": {"volume": {"resolution": 64}}})");
-  // Annotations in world terms (the board's frame), as a rig with a fixed toy stand would
-  // give them before any frame exists: the ground plane and the nodes' positions.
-  const Truth truth = read_truth(*dir_ / "synth" / "truth.json");
-  nlohmann::json nodes = nlohmann::json::object();
-  for (size_t n = 0; n < truth.nodes_world.size(); ++n) {
-    const Eigen::Vector3d& p = truth.nodes_world[n];
-    nodes[truth.model.tree.names[n]] = {{"position", {p.x(), p.y(), p.z()}}, {"radius", truth.model.node_radii[n]}};
-  }
-  const Eigen::Vector4d& g = truth.ground_plane_world;
-  const nlohmann::json annotations = {{"format", "skelseg-annotations/1"},
-                                      {"ground", {{"plane", {g[0], g[1], g[2], g[3]}}}},
-                                      {"skeleton", {{"template", "humanoid"}, {"nodes", nodes}}}};
-  write_text(*dir_ / "world_annotations.json", annotations.dump());
+  write_world_annotations(*dir_ / "world_annotations.json");
   const fs::path rec = *dir_ / "run-capture";
   const fs::path out = *dir_ / "run-out";
   const CommandResult r = run_with_openni(
@@ -314,18 +323,7 @@ TEST_F(CaptureTest, TooFewFramesWithTheBoardIsExitCode2) {
 // of a scan is recorded through the device, then run; the recording is kept.
 TEST_F(CaptureTest, SpoolJobTakesACaptureSource) {
   write_text(*dir_ / "small.json", R"({"format": "skelseg-config/1", "fusion": {"volume": {"resolution": 64}}})");
-  const Truth truth = read_truth(*dir_ / "synth" / "truth.json");
-  nlohmann::json nodes = nlohmann::json::object();
-  for (size_t n = 0; n < truth.nodes_world.size(); ++n) {
-    const Eigen::Vector3d& p = truth.nodes_world[n];
-    nodes[truth.model.tree.names[n]] = {{"position", {p.x(), p.y(), p.z()}}, {"radius", truth.model.node_radii[n]}};
-  }
-  const Eigen::Vector4d& g = truth.ground_plane_world;
-  write_text(*dir_ / "spool_annotations.json",
-             nlohmann::json({{"format", "skelseg-annotations/1"},
-                             {"ground", {{"plane", {g[0], g[1], g[2], g[3]}}}},
-                             {"skeleton", {{"template", "humanoid"}, {"nodes", nodes}}}})
-                 .dump());
+  write_world_annotations(*dir_ / "spool_annotations.json");
   const fs::path spool = *dir_ / "spool";
   fs::create_directories(spool / "incoming");
   const nlohmann::json manifest = {

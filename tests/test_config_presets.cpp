@@ -15,6 +15,7 @@
 #include "skelseg/pipeline/resolve_stage_options.h"
 #include "skelseg/pipeline/stage_registry.h"
 #include "skelseg/synth/synth_scan.h"
+#include "support/small_synth_scan.h"
 #include "support/testing.h"
 
 namespace fs = std::filesystem;
@@ -148,12 +149,7 @@ class PresetRuns : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<ScratchDir>("presets");
-    SynthOptions o;
-    o.cameras = 24;
-    o.rings = 2;
-    o.width = 160;
-    o.height = 120;
-    SynthResult r = synth_scan(o, dir_->path() / "scan");
+    SynthResult r = small_synth_scan(dir_->path() / "scan");
     scan_ = r.scan_dir;
     annotations_ = r.annotations;
   }

@@ -14,6 +14,7 @@
 
 #include "skelseg/job/write_outputs.h"
 #include "skelseg/synth/synth_scan.h"
+#include "support/small_synth_scan.h"
 #include "support/child_process.h"
 #include "support/testing.h"
 
@@ -82,12 +83,7 @@ class KilledRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<ScratchDir>("killed-run");
-    SynthOptions o;
-    o.cameras = 24;
-    o.rings = 2;
-    o.width = 160;
-    o.height = 120;
-    SynthResult r = synth_scan(o, dir_->path() / "scan");
+    SynthResult r = small_synth_scan(dir_->path() / "scan");
     scan_ = r.scan_dir;
     annotations_ = r.annotations;
     nlohmann::json scan_json = nlohmann::json::parse(read_text(scan_ / "scan.json"));

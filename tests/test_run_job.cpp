@@ -13,6 +13,7 @@
 
 #include "skelseg/fusion/tsdf_vdb.h"
 #include "skelseg/synth/synth_scan.h"
+#include "support/small_synth_scan.h"
 #include "support/testing.h"
 
 namespace fs = std::filesystem;
@@ -26,12 +27,7 @@ class RunJob : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<ScratchDir>("run-job");
-    SynthOptions o;
-    o.cameras = 24;
-    o.rings = 2;
-    o.width = 160;
-    o.height = 120;
-    SynthResult r = synth_scan(o, dir_->path() / "scan");
+    SynthResult r = small_synth_scan(dir_->path() / "scan");
     scan_ = r.scan_dir;
     annotations_ = r.annotations;
     nlohmann::json scan_json = nlohmann::json::parse(read_text(scan_ / "scan.json"));
