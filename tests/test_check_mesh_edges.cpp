@@ -42,6 +42,14 @@ TEST(CheckMeshEdges, DefectsAreCounted) {
   degenerate.triangles.push_back({1, 1, 2});
   EXPECT_EQ(check_mesh_edges(degenerate).degenerate_triangles, 1);
   EXPECT_FALSE(check_mesh_edges(degenerate).watertight());
+
+  // An index outside the vertices is counted with the degenerate triangles, never read.
+  Mesh dangling = tetrahedron();
+  dangling.triangles.push_back({0, 1, 7});
+  dangling.triangles.push_back({-1, 1, 2});
+  EXPECT_EQ(check_mesh_edges(dangling).degenerate_triangles, 2);
+  EXPECT_EQ(check_mesh_edges(dangling).open_edges, 0);
+  EXPECT_FALSE(check_mesh_edges(dangling).watertight());
 }
 
 }  // namespace

@@ -56,3 +56,17 @@ TEST(Cli, SynthBadOptionNamesIt) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("cameras"), std::string::npos) << r.output;
 }
+
+TEST(Cli, SynthBadGirthNamesIt) {
+  ScratchDir dir("cli-synth-girth");
+  for (const std::vector<std::string>& extra :
+       {std::vector<std::string>{"--girth", "2.5"}, std::vector<std::string>{"--girth", "0.5"},
+        std::vector<std::string>{"--toy", "quadruped", "--girth", "1.2"}}) {
+    std::vector<std::string> args = {"synth", "--out", (dir / "scan").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = run_skelseg(args);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("girth"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "scan" / "scan.json"));
+  }
+}

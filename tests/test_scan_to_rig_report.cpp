@@ -73,6 +73,9 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
   EXPECT_EQ(report["outputs"]["html"], "report.html");
   for (const std::string& file : {name + ".glb", name + ".fbx", std::string("report.html")})
     EXPECT_GT(fs::file_size(out / file), 1000u) << file;
+  // The fused volume is written only when asked for (--write-volume).
+  EXPECT_FALSE(report["outputs"].contains("tsdf_vdb"));
+  EXPECT_FALSE(fs::exists(out / (name + ".tsdf.vdb")));
   const std::string html = read_text(out / "report.html");
   EXPECT_NE(html.find("Test poses"), std::string::npos);
   EXPECT_NE(html.find("Nodes on the annotated frames"), std::string::npos);
