@@ -1,6 +1,7 @@
 // skelseg: the command-line entry point. Argument parsing and wiring only; the work
 // is done by the library. Exit codes: 0 success, 2 bad input (the message names the
-// file and the field), 3 internal failure.
+// file and the field), 3 internal failure, 4 over the memory budget.
+#include <signal.h>
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
@@ -40,6 +41,9 @@ struct GlobalOptions {
 int guarded(const std::function<int()>& body) {
   try {
     return body();
+  } catch (const OverBudgetError& e) {
+    log_error("over_memory_budget", e.what(), {{"file", e.file()}, {"field", e.field()}, {"exit_code", 4}});
+    return kExitOverBudget;
   } catch (const InputError& e) {
     log_error("bad_input", e.what(), {{"file", e.file()}, {"field", e.field()}, {"exit_code", 2}});
     return kExitBadInput;
@@ -194,6 +198,10 @@ void add_run(CLI::App& app, int* result) {
   sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
   auto write_volume = std::make_shared<bool>(false);
   sub->add_flag("--write-volume", *write_volume, "Also write <name>.tsdf.vdb, the fused TSDF (OpenVDB)");
+  auto memory_budget = std::make_shared<std::string>();
+  sub->add_option("--memory-budget", *memory_budget,
+                  "Memory the job may use, e.g. 8G or 512M (0 = unlimited; default: the memory available, "
+                  "within this process's cgroup limit). A job estimated to need more is refused (exit code 4)");
   sub->add_option("--until", spec->until,
                   "Partial run (farm steps sharing --cache): only these stage ids (comma-separated) and what "
                   "they need; results go to the cache only, no --out")
@@ -219,6 +227,8 @@ void add_run(CLI::App& app, int* result) {
       if (!cache->empty()) spec->cache = fs::path(*cache);
       if (!pipeline->empty()) spec->pipeline = fs::path(*pipeline);
       spec->write_volume = *write_volume;
+      if (!memory_budget->empty())
+        spec->memory_budget = MemoryBudget{parse_byte_size(*memory_budget, "--memory-budget"), "--memory-budget"};
       JobResult r = run_job(*spec);
       if (!spec->until.empty()) std::cout << r.report.dump() << "\n";  // a partial run: its stage records
       for (const auto& [kind, path] : r.outputs) std::cout << kind << "\t" << path.string() << "\n";
@@ -287,6 +297,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", global.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   app.fallthrough();
 
+  // Past a file-size limit (ulimit -f, a farm's quota) a write must fail with EFBIG and
+  // be reported, not kill the process with SIGXFSZ halfway through a file.
+  signal(SIGXFSZ, SIG_IGN);
   int result = kExitOk;
   std::unique_ptr<tbb::global_control> thread_limit;
   app.parse_complete_callback([&] {

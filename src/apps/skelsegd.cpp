@@ -32,7 +32,15 @@ int main(int argc, char** argv) {
   int threads = 0;
   app.add_option("--spool", spool, "Spool folder (incoming/, running/, done/, failed/ are made in it)")->required();
   app.add_option("--workers", options.workers, "Jobs run at once")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--max-recoveries", options.max_recoveries,
+                 "A job whose daemon died this many times while running it is filed in failed/ instead of run again")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--cache", cache, "Stage cache folder shared by every job (must exist)");
+  std::string memory_budget;
+  app.add_option("--memory-budget", memory_budget,
+                 "Memory each job may use, e.g. 8G (0 = unlimited; default: the memory available when the job "
+                 "starts). A job estimated to need more fails with exit code 4 in its error.json");
   app.add_option("--listen", options.listen, "HOST:PORT serving GET /healthz and /metrics (e.g. 127.0.0.1:9464; port 0 picks one)");
   app.add_option("--log-format", log_format, "human (default; text is the same) or json (one object per line, on stderr)")
       ->check(CLI::IsMember({"human", "text", "json"}));
@@ -64,10 +72,13 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &action, nullptr);
   sigaction(SIGINT, &action, nullptr);
   signal(SIGPIPE, SIG_IGN);  // a /metrics client hanging up must not kill the daemon
+  signal(SIGXFSZ, SIG_IGN);  // past a file-size limit, writes fail (EFBIG) and are reported
 
   options.spool = spool;
   if (!cache.empty()) options.cache = std::filesystem::path(cache);
   try {
+    if (!memory_budget.empty())
+      options.memory_budget = MemoryBudget{parse_byte_size(memory_budget, "--memory-budget"), "--memory-budget"};
     return run_daemon(options, g_stop);
   } catch (const InputError& e) {
     log_error("bad_input", e.what(), {{"file", e.file()}, {"field", e.field()}, {"exit_code", 2}});

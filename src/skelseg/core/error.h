@@ -3,6 +3,8 @@
 // InputError  : the user's data is wrong (a file, a field, a frame). Exit code 2.
 //               what() reads "FILE:FIELD: message", FIELD being a JSON pointer,
 //               a frame, or empty when the whole file is at fault.
+// OverBudgetError (memory_budget.h): an InputError whose input would need more memory
+//               than the job may use. Exit code 4.
 // InternalError: a bug or an environment fault (disk full, ...). Exit code 3.
 #pragma once
 
@@ -16,6 +18,7 @@ enum ExitCode : int {
   kExitRegression = 1,  // a check ran and failed (regression runs)
   kExitBadInput = 2,
   kExitInternal = 3,
+  kExitOverBudget = 4,  // the job would need more memory than its budget (memory_budget.h)
 };
 
 class InputError : public std::runtime_error {

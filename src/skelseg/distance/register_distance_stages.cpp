@@ -1,11 +1,16 @@
 #include "skelseg/distance/register_distance_stages.h"
 
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+
 #include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/core/byte_buffer.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/core/log.h"
+#include "skelseg/core/memory_budget.h"
 #include "skelseg/distance/bone_seeds.h"
 #include "skelseg/distance/estimate_node_radius.h"
 #include "skelseg/distance/fast_marching.h"
@@ -19,6 +24,14 @@
 namespace skelseg {
 
 namespace {
+
+// Memory of the bone fields while they are computed and held for the segmentation:
+// 4 bytes per solid voxel and bone for the result, and for each bone being marched
+// (one per worker) ~16 bytes of scratch plus a 4-byte copy when it is cached.
+uint64_t bone_fields_bytes(uint64_t bones, uint64_t solid_voxels) {
+  const uint64_t running = std::min<uint64_t>(bones, static_cast<uint64_t>(tbb::this_task_arena::max_concurrency()));
+  return bones * solid_voxels * 4 + running * solid_voxels * 20;
+}
 
 // The bones in tree order with their shapes (world), as the per-bone stages see them.
 struct BoneList {
@@ -156,10 +169,14 @@ void register_distance_stages(StageRegistry& registry) {
     s.items = [](const StageInputs& in, const nlohmann::json&) {
       return bone_list(in.value<Skeleton3d>("skeleton")).names;
     };
-    s.run = [](const StageInputs& in, const nlohmann::json&, const std::string& item, const StageContext&) {
+    s.run = [](const StageInputs& in, const nlohmann::json&, const std::string& item, const StageContext& context) {
       const SolidIndex& index = in.value<SolidIndex>("index");
       const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
       BoneList list = bone_list(skeleton);
+      check_memory_budget(bone_fields_bytes(list.names.size(), static_cast<uint64_t>(index.size())),
+                          context.memory_budget(), "annotations", "/skeleton",
+                          "the distance fields of " + std::to_string(list.names.size()) + " bones over " +
+                              std::to_string(index.size()) + " solid voxels");
       size_t b = 0;
       while (b < list.names.size() && list.names[b] != item) ++b;
       if (b == list.names.size()) throw InternalError("no bone " + item);

@@ -19,6 +19,7 @@
 #include "skelseg/io/read_annotations.h"
 #include "skelseg/io/read_scan.h"
 #include "skelseg/job/builtin_pipelines.h"
+#include "skelseg/job/estimate_job_memory.h"
 #include "skelseg/job/write_outputs.h"
 #include "skelseg/mesh/check_mesh_edges.h"
 #include "skelseg/mesh/register_mesh_stages.h"
@@ -166,6 +167,26 @@ JobResult run_job(const JobSpec& spec) {
   if (!partial && !spec.item.empty())
     throw InputError("--item", "", "an item is run only by a partial run (--until STAGE_ID)");
   if (!partial && spec.out.empty()) throw InputError("--out", "", "an output folder is required");
+  // Refuse a job that would not fit before anything is allocated.
+  const JobMemoryEstimate memory = estimate_job_memory(scan, annotations, pipeline, options, config_name);
+  const MemoryBudget budget = spec.memory_budget ? *spec.memory_budget : default_memory_budget();
+  {
+    std::string file = spec.annotations.string(), field = "/skeleton";
+    if (memory.volume_bytes >= std::max(memory.frame_bytes, memory.skeleton_bytes)) {
+      file = memory.resolution_file;
+      field = memory.resolution_field;
+    } else if (memory.frame_bytes >= memory.skeleton_bytes) {
+      file = scan.description.string();
+      field = "/depth_intrinsics";
+    }
+    check_memory_budget(memory.total(), budget, file, field,
+                        "this job (a " + std::to_string(memory.resolution) + "^3 volume: " +
+                            format_bytes(memory.volume_bytes) + "; " + std::to_string(scan.frames.size()) +
+                            " frames: " + format_bytes(memory.frame_bytes) + "; " +
+                            std::to_string(annotations.nodes.size()) + " nodes: " +
+                            format_bytes(memory.skeleton_bytes) + "; the program: " +
+                            format_bytes(memory.process_bytes) + ")");
+  }
   std::optional<StageCache> cache;
   if (spec.cache) cache.emplace(*spec.cache);
   // Checks the folder can be made before the work starts.
@@ -179,7 +200,8 @@ JobResult run_job(const JobSpec& spec) {
   };
   log_info("job_started", "job started",
            with_job({{"scan", spec.scan.string()}, {"name", scan.name}, {"frames", scan.frames.size()},
-                     {"pipeline", pipeline.name}, {"cache", spec.cache ? spec.cache->string() : ""}}));
+                     {"pipeline", pipeline.name}, {"cache", spec.cache ? spec.cache->string() : ""},
+                     {"memory_estimate_bytes", memory.total()}, {"memory_budget_bytes", budget.bytes}}));
 
   // 2. Run the pipeline.
   ArtifactMap inputs = {{"scan", make_artifact(scan)}, {"annotations", make_artifact(annotations)}};
@@ -188,6 +210,10 @@ JobResult run_job(const JobSpec& spec) {
   settings.only_item = spec.item;
   settings.cache = cache ? &*cache : nullptr;
   settings.cache_scope = scan.name;
+  if (budget.bytes > 0)
+    settings.memory_budget = {budget.bytes - memory.total(), "what is left of the budget of " + format_bytes(budget.bytes) +
+                                                                 " (" + budget.source + ") after this job's estimate of " +
+                                                                 format_bytes(memory.total())};
   if (!partial)  // a partial run reads nothing back: its results stay in the cache
     for (const auto& [kind, id] : pipeline.outputs)
       if (kind != "tsdf_vdb" || spec.write_volume) settings.read_before_return.push_back(id);
@@ -205,7 +231,14 @@ JobResult run_job(const JobSpec& spec) {
     }
     if (spec.on_stage_event) spec.on_stage_event(e);
   };
-  PipelineResult result = with_config_file(config_name, [&] { return run_pipeline(pipeline, inputs, options, settings); });
+  PipelineResult result = with_config_file(config_name, [&] {
+    try {
+      return run_pipeline(pipeline, inputs, options, settings);
+    } catch (const OverBudgetError& e) {  // stages name the annotations generically
+      if (e.file() != "annotations") throw;
+      throw OverBudgetError(spec.annotations.string(), e.field(), e.message());
+    }
+  });
 
   JobResult job;
   if (partial) {
@@ -257,6 +290,7 @@ JobResult run_job(const JobSpec& spec) {
                 {"stages", stage_records_json(result.records)},
                 {"outputs", outputs},
                 {"output_writes", write_s},
+                {"memory", {{"estimated_bytes", memory.total()}}},
                 {"wall_s", wall}};
   job.report.update(sections);
   out.write_text("report.json", job.report.dump(2) + "\n");

@@ -11,6 +11,8 @@
 // runs only the named stage ids and what they need, storing every result in the cache;
 // it writes no outputs and needs a cache (no cache, or an out folder, is an InputError).
 // A later whole run with the same cache finds those results there.
+// Memory: before any work the job estimates what it needs (estimate_job_memory.h) and
+// refuses, naming the input that asks for too much, when that exceeds spec.memory_budget.
 #pragma once
 
 #include <filesystem>
@@ -21,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "skelseg/core/memory_budget.h"
 #include "skelseg/pipeline/run_pipeline.h"
 
 namespace skelseg {
@@ -45,6 +48,11 @@ struct JobSpec {
   // stage among them to that item (a bone "parent->child"). See RunSettings.
   std::vector<std::string> until;
   std::string item;
+  // What the job may use (bytes 0 = unlimited); empty: the memory available
+  // (default_memory_budget). A job whose estimate (estimate_job_memory.h) exceeds it is
+  // refused before any work with an OverBudgetError (exit code 4), and so is a stage
+  // that would exceed what is left of it (the bone fields).
+  std::optional<MemoryBudget> memory_budget;
 };
 
 struct JobResult {

@@ -26,6 +26,8 @@ std::string where(const std::string& id, const std::string& item) {
 [[noreturn]] void rethrow_in_stage(const std::string& id, const std::string& item) {
   try {
     throw;
+  } catch (const OverBudgetError& e) {
+    throw OverBudgetError(e.file(), e.field(), e.message() + " (in " + where(id, item) + ")");
   } catch (const InputError& e) {
     throw InputError(e.file(), e.field(), e.message() + " (in " + where(id, item) + ")");
   } catch (const std::exception& e) {
@@ -56,10 +58,10 @@ void check_result(StageResult& result, const Stage& stage, const std::string& id
 ArtifactPtr compute_stage(const Stage& stage, const std::string& id, const StageInputs& inputs,
                           const nlohmann::json& options, const std::string& item, const StageCache* cache,
                           const std::string& key_hex, const std::atomic<bool>* cancelled,
-                          nlohmann::json* counts = nullptr, std::string* stored_digest = nullptr) {
+                          const MemoryBudget& budget, nlohmann::json* counts = nullptr, std::string* stored_digest = nullptr) {
   StageResult result;
   try {
-    StageContext context(id, item, cancelled);
+    StageContext context(id, item, cancelled, budget);
     result = stage.run(inputs, options, item, context);
   } catch (...) {
     rethrow_in_stage(id, item);
@@ -359,7 +361,8 @@ class Runner {
           deferred_.push_back({&record, outcome});
         }
         auto load = [stage_ptr = node.stage, id = node.id, deserialize = node.deserialize, cache_copy = *cache,
-                     inputs, options, item, key_hex, outcome, entry = std::move(found.entry)]() mutable {
+                     inputs, options, item, key_hex, outcome, entry = std::move(found.entry),
+                     budget = settings_.memory_budget]() mutable {
           std::string problem;
           if (cache_copy.load_data(key_hex, entry, problem)) {
             try {
@@ -374,7 +377,7 @@ class Runner {
           spdlog::warn("cache entry {} of {} is corrupt ({}); recomputing", key_hex, where(id, item), problem);
           static const std::atomic<bool> never_cancelled{false};
           ArtifactPtr value =
-              compute_stage(*stage_ptr, id, inputs, options, item, &cache_copy, key_hex, &never_cancelled);
+              compute_stage(*stage_ptr, id, inputs, options, item, &cache_copy, key_hex, &never_cancelled, budget);
           std::lock_guard<std::mutex> lock(outcome->mutex);
           outcome->recomputed = true;
           outcome->problem = problem;
@@ -395,7 +398,7 @@ class Runner {
 
     record.output_digest.clear();
     ArtifactPtr output = compute_stage(stage, node.id, inputs, options, item, cache, key_hex, &cancelled_,
-                                       &record.counts, &record.output_digest);
+                                       settings_.memory_budget, &record.counts, &record.output_digest);
     if (cache) cache->remember(settings_.cache_scope, node.id, item, key);
     record.wall_s = seconds();
     emit(StageEvent::Kind::finished, node.id, item, &record);

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "skelseg/core/memory_budget.h"
 #include "skelseg/pipeline/artifact.h"
 #include "skelseg/pipeline/cache.h"
 #include "skelseg/pipeline/read_pipeline.h"
@@ -54,6 +55,9 @@ struct RunSettings {
   // Non-empty (with only_nodes): a fan-out node named in only_nodes runs only this item
   // (e.g. the bone "l_elbow->l_wrist"); its output is a collection of that one item.
   std::string only_item;
+  // Handed to every stage (StageContext::memory_budget): what stages may allocate beyond
+  // the job's own estimate. bytes 0 = unlimited.
+  MemoryBudget memory_budget;
 };
 
 struct PipelineResult {

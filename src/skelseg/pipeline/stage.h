@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "skelseg/core/memory_budget.h"
 #include "skelseg/pipeline/artifact.h"
 
 namespace skelseg {
@@ -62,17 +63,25 @@ struct StageResult {
 // What a running stage may know about its run.
 class StageContext {
  public:
-  StageContext(std::string stage_id, std::string item, const std::atomic<bool>* cancelled)
-      : stage_id_(std::move(stage_id)), item_(std::move(item)), cancelled_(cancelled) {}
+  StageContext(std::string stage_id, std::string item, const std::atomic<bool>* cancelled,
+               MemoryBudget memory_budget = {})
+      : stage_id_(std::move(stage_id)), item_(std::move(item)), cancelled_(cancelled),
+        memory_budget_(std::move(memory_budget)) {}
   const std::string& stage_id() const { return stage_id_; }  // the pipeline's id, e.g. "fuse"
   const std::string& item() const { return item_; }
   // True once another stage failed; long stages may poll it and return early (by throwing).
   bool cancelled() const { return cancelled_ && cancelled_->load(); }
+  // What the stage may still allocate beyond what the job estimated before it started
+  // (RunSettings::memory_budget; bytes 0 = unlimited). A stage whose memory depends on
+  // what earlier stages found (the bone fields: bones x solid voxels) checks it with
+  // check_memory_budget before allocating.
+  const MemoryBudget& memory_budget() const { return memory_budget_; }
 
  private:
   std::string stage_id_;
   std::string item_;
   const std::atomic<bool>* cancelled_;
+  MemoryBudget memory_budget_;
 };
 
 struct Stage {

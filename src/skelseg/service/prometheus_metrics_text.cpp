@@ -42,6 +42,7 @@ std::string prometheus_metrics_text(const DaemonMetrics& m) {
   out += "skelsegd_jobs_done_total " + std::to_string(m.jobs_done) + "\n";
   family(out, "skelsegd_jobs_failed_total", "counter", "Jobs that ended in failed/, by exit-code class.");
   out += "skelsegd_jobs_failed_total{class=\"bad_input\"} " + std::to_string(m.jobs_failed_bad_input) + "\n";
+  out += "skelsegd_jobs_failed_total{class=\"over_budget\"} " + std::to_string(m.jobs_failed_over_budget) + "\n";
   out += "skelsegd_jobs_failed_total{class=\"internal\"} " + std::to_string(m.jobs_failed_internal) + "\n";
   family(out, "skelsegd_cache_hits_total", "counter", "Stage runs answered by the cache.");
   out += "skelsegd_cache_hits_total " + std::to_string(m.cache_hits) + "\n";

@@ -48,6 +48,7 @@ JobOutcome run_spool_job(const fs::path& claimed_manifest, const SpoolJobSetting
     }
     spec.cache = settings.cache;
     spec.log_fields = {{"job", settings.job_name}};
+    spec.memory_budget = settings.memory_budget;
     spec.on_stage_event = [&](const StageEvent& e) {
       {
         std::lock_guard<std::mutex> lock(tracker.mutex);
@@ -61,6 +62,9 @@ JobOutcome run_spool_job(const fs::path& claimed_manifest, const SpoolJobSetting
     outcome.succeeded = true;
     outcome.report = std::move(result.report);
     return outcome;
+  } catch (const OverBudgetError& e) {
+    error.update({{"exit_code", int(kExitOverBudget)}, {"class", "over budget"}, {"message", e.what()},
+                  {"file", e.file()}, {"field", e.field()}});
   } catch (const InputError& e) {
     error.update({{"exit_code", int(kExitBadInput)}, {"class", "bad input"}, {"message", e.what()},
                   {"file", e.file()}, {"field", e.field()}});

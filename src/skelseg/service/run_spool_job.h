@@ -27,6 +27,7 @@ struct SpoolJobSettings {
   std::string display_name;                     // the manifest as dropped
   std::filesystem::path relative_to;            // the incoming/ folder
   std::optional<std::filesystem::path> cache;   // the daemon's --cache
+  std::optional<MemoryBudget> memory_budget;    // the daemon's --memory-budget; empty: the memory available at job start
   std::function<void(const StageEvent&)> on_stage_event;
 };
 

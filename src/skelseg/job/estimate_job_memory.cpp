@@ -1,0 +1,55 @@
+#include "skelseg/job/estimate_job_memory.h"
+
+#include <algorithm>
+
+namespace skelseg {
+
+namespace {
+constexpr uint64_t kProcessBytes = 140'000'000;
+constexpr uint64_t kBytesPerVoxel = 44;
+constexpr uint64_t kFramesInFlight = 6;
+constexpr uint64_t kBytesPerPixel = 6;  // per image: depth, or colour
+constexpr uint64_t kBytesPerFrameRecord = 4'000;
+constexpr uint64_t kBytesPerNode = 4'000;
+
+uint64_t pixels(const Intrinsics& k) {
+  return static_cast<uint64_t>(std::max(k.width, 0)) * static_cast<uint64_t>(std::max(k.height, 0));
+}
+}  // namespace
+
+JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annotations,
+                                      const Pipeline& pipeline, const StageOptions& options,
+                                      const std::string& config_file) {
+  JobMemoryEstimate e;
+  e.process_bytes = kProcessBytes;
+  // The largest volume any stage builds: its `volume` options, or the scan's hint.
+  for (const PipelineNode& node : pipeline.nodes) {
+    const nlohmann::json& o = options_for(options, *node.stage);
+    if (!o.is_object() || !o.contains("volume") || !o["volume"].is_object()) continue;
+    const nlohmann::json& v = o["volume"];
+    int resolution = 0;
+    std::string file, field;
+    if (v.value("use_scan_hint", false) && scan.volume) {
+      resolution = scan.volume->resolution;
+      file = scan.description.string();
+      field = "/volume/resolution";
+    } else if (v.contains("resolution") && v["resolution"].is_number_integer()) {
+      resolution = v["resolution"].get<int>();
+      file = config_file;
+      field = "/" + node.stage->options_section + "/volume/resolution";
+    }
+    if (resolution > e.resolution) {
+      e.resolution = resolution;
+      e.resolution_file = file;
+      e.resolution_field = field;
+    }
+  }
+  const uint64_t n = static_cast<uint64_t>(std::max(e.resolution, 0));
+  e.volume_bytes = n * n * n * kBytesPerVoxel;
+  e.frame_bytes = kFramesInFlight * kBytesPerPixel * (pixels(scan.depth_intrinsics) + pixels(scan.color_intrinsics)) +
+                  static_cast<uint64_t>(scan.frames.size()) * kBytesPerFrameRecord;
+  e.skeleton_bytes = static_cast<uint64_t>(annotations.nodes.size()) * kBytesPerNode;
+  return e;
+}
+
+}  // namespace skelseg
