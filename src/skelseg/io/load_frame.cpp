@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/read_image_size.h"
 
 namespace skelseg {
 
@@ -38,23 +39,30 @@ std::string size_text(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
-cv::Mat read_image(const std::filesystem::path& path, const std::string& field) {
+void check_size(int width, int height, const Intrinsics& k, const std::filesystem::path& path,
+                const std::string& field, const char* intrinsics_name) {
+  if (width != k.width || height != k.height) {
+    throw InputError(path.string(), field,
+                     "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
+                         "), got " + size_text(width, height));
+  }
+}
+
+// Decodes the image after checking the size its header claims against the intrinsics,
+// so an image claiming more pixels than expected is never allocated; the decoded size is
+// checked again (for formats whose header is not read here).
+cv::Mat read_image(const std::filesystem::path& path, const std::string& field, const Intrinsics& k,
+                   const char* intrinsics_name) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(path.string(), field, "the image file does not exist");
   }
+  if (const std::optional<ImageSize> claimed = read_image_size(path))
+    check_size(claimed->width, claimed->height, k, path, field, intrinsics_name);
   cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InputError(path.string(), field, "cannot be decoded as an image");
+  check_size(m.cols, m.rows, k, path, field, intrinsics_name);
   return m;
-}
-
-void check_size(const cv::Mat& m, const Intrinsics& k, const std::filesystem::path& path,
-                const std::string& field, const char* intrinsics_name) {
-  if (m.cols != k.width || m.rows != k.height) {
-    throw InputError(path.string(), field,
-                     "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
-                         "), got " + size_text(m.cols, m.rows));
-  }
 }
 
 }  // namespace
@@ -62,12 +70,11 @@ void check_size(const cv::Mat& m, const Intrinsics& k, const std::filesystem::pa
 cv::Mat load_depth(const Scan& scan, size_t frame) {
   const ScanFrame& f = frame_of(scan, frame);
   const std::string field = "frame " + std::to_string(frame);
-  cv::Mat m = read_image(f.depth, field);
+  cv::Mat m = read_image(f.depth, field, scan.depth_intrinsics, "depth_intrinsics");
   if (m.type() != CV_16UC1) {
     throw InputError(f.depth.string(), field,
                      "expected a 16-bit single-channel PNG, got " + describe(m));
   }
-  check_size(m, scan.depth_intrinsics, f.depth, field, "depth_intrinsics");
   return m;
 }
 
@@ -75,12 +82,11 @@ cv::Mat load_color(const Scan& scan, size_t frame) {
   const ScanFrame& f = frame_of(scan, frame);
   if (f.color.empty()) return cv::Mat();
   const std::string field = "frame " + std::to_string(frame);
-  cv::Mat m = read_image(f.color, field);
+  cv::Mat m = read_image(f.color, field, scan.color_intrinsics, "color_intrinsics");
   if (m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3 && m.channels() != 4)) {
     throw InputError(f.color.string(), field,
                      "expected an 8-bit gray, RGB or RGBA image, got " + describe(m));
   }
-  check_size(m, scan.color_intrinsics, f.color, field, "color_intrinsics");
   cv::Mat rgb;
   if (m.channels() == 1) cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
   else if (m.channels() == 3) cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB);
