@@ -195,6 +195,67 @@ TEST_F(KilledRun, LeavesThePreviousOutputsOrTheNewOnesWhole) {
     EXPECT_TRUE(name.rfind(".out.", 0) != 0) << "left behind: " << name;
 }
 
+// Fifty kills with a shared cache (issue 9 item 3): at random points of runs that read
+// and fill the cache, each killed run leaves the previous outputs or the new ones whole;
+// afterwards the next run completes with outputs byte-identical to a run that was never
+// killed, and no cache entry is found corrupt (entries are written whole or not at all),
+// so none can be trusted but wrong.
+TEST_F(KilledRun, FiftyKillsWithACacheNeverLeaveAWrongEntry) {
+  const fs::path previous = reference("res48");
+  const fs::path next = reference("res64");
+  const fs::path cache = dir_->path() / "kill-cache";
+  fs::create_directories(cache);
+  auto cached_args = [&](const fs::path& out) {
+    std::vector<std::string> args = run_args(out, "res64");
+    args.insert(args.end(), {"--cache", cache.string()});
+    return args;
+  };
+  // A cold run's length, into a cache of its own, to spread the kills over.
+  const fs::path timing_cache = dir_->path() / "timing-cache";
+  fs::create_directories(timing_cache);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    std::vector<std::string> args = run_args(dir_->path() / "timing-out", "res64");
+    args.insert(args.end(), {"--cache", timing_cache.string()});
+    CommandResult r = run_skelseg(std::vector<std::string>(args.begin() + 1, args.end()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const unsigned seed = std::random_device{}();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> delay_of(0.0, run_s);
+  const fs::path out = dir_->path() / "kill-out";
+  fs::remove_all(out);
+  fs::copy(previous, out);
+  const fs::path log = dir_->path() / "kill-cache.log";
+  int finished = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double delay = delay_of(rng);
+    fs::remove(log);
+    const pid_t pid = spawn_process(cached_args(out), log);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(pid, SIGKILL);
+    const std::optional<int> code = wait_for_exit(pid, 60);
+    ASSERT_TRUE(code.has_value());
+    if (*code == 0) ++finished;
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", kill " + std::to_string(k) + " after " + std::to_string(delay) + " s");
+    std::string why_previous, why_new;
+    ASSERT_TRUE(is_complete_copy_of(out, previous, &why_previous) || is_complete_copy_of(out, next, &why_new))
+        << "neither the previous outputs (" << why_previous << ") nor the new ones (" << why_new << ")";
+  }
+  std::cout << "one cold run " << run_s << " s; " << finished << " of 50 runs finished before their kill\n";
+
+  std::vector<std::string> args = cached_args(out);
+  CommandResult r = run_skelseg(std::vector<std::string>(args.begin() + 1, args.end()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string why;
+  EXPECT_TRUE(is_complete_copy_of(out, next, &why)) << why;
+  const nlohmann::json report = nlohmann::json::parse(read_text(out / "report.json"));
+  for (const auto& stage : report.at("stages")) EXPECT_NE(stage.value("why", ""), "corrupt") << stage.dump();
+  EXPECT_EQ(r.output.find("corrupt"), std::string::npos) << r.output;
+}
+
 // What killed writers leave beside an output folder, made by hand: only this host's
 // entries whose pid is gone are theirs to clean; previous outputs moved aside by the
 // two-rename fallback come back when nothing took their place.
