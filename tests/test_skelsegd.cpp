@@ -311,6 +311,36 @@ TEST_F(Skelsegd, KillNineThenRestartTakesTheRunningJobBack) {
   EXPECT_TRUE(entries(spool_ / "running").empty());
 }
 
+// A job whose daemon keeps dying under it (a crash, the OOM killer) is not retried
+// forever: with --max-recoveries 2, the second daemon runs it again, the third files it
+// in failed/ with the reason, and goes on with the other jobs.
+TEST_F(Skelsegd, AJobWhoseDaemonKeepsDyingIsGivenUp) {
+  drop("killer");
+  const std::vector<std::string> options = {"--max-recoveries", "2"};
+  for (const char* tag : {"first", "second"}) {
+    auto d = start(options, tag);
+    ASSERT_TRUE(wait_until([&] { return d->has_event("job_started", "killer"); }, 20)) << read_text(d->log);
+    ::kill(d->pid, SIGKILL);
+    ASSERT_TRUE(wait_for_exit(d->pid, 10));
+    d->pid = -1;
+    ASSERT_TRUE(entries(spool_ / "done").empty()) << "the job ended before the kill: the test proves nothing";
+  }
+  drop("after");
+  auto third = start(options, "third");
+  ASSERT_TRUE(wait_until([&] { return fs::exists(spool_ / "failed" / "killer" / "error.json"); }, 20))
+      << read_text(third->log);
+  const nlohmann::json error = error_of_job("killer");
+  EXPECT_EQ(error["class"], "daemon died") << error.dump();
+  EXPECT_EQ(error["exit_code"], 3);
+  EXPECT_NE(error["message"].get<std::string>().find("died 2 times"), std::string::npos) << error.dump();
+  EXPECT_TRUE(fs::exists(spool_ / "failed" / "killer" / "job.json"));
+  EXPECT_FALSE(third->has_event("job_started", "killer"));
+  ASSERT_TRUE(wait_until([&] { return fs::exists(spool_ / "done" / "after" / "report.json"); }, 30))
+      << read_text(third->log);
+  EXPECT_EQ(third->stop(), 0);
+  EXPECT_TRUE(entries(spool_ / "running").empty());
+}
+
 TEST_F(Skelsegd, TwoDaemonsOnOneSpoolRunEveryJobExactlyOnce) {
   std::set<std::string> good, bad;
   for (int k = 0; k < 3; ++k) good.insert("good" + std::to_string(k));

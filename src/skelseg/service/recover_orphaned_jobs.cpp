@@ -24,7 +24,17 @@ bool is_result_folder(const std::string& name) {
   return name.size() > 1 + kResultSuffix.size() && name[0] == '.' &&
          name.compare(name.size() - kResultSuffix.size(), kResultSuffix.size(), kResultSuffix) == 0;
 }
+int read_count(const fs::path& path) {
+  std::ifstream in(path);
+  int n = 0;
+  return (in >> n) && n > 0 ? n : 0;
+}
 }  // namespace
+
+fs::path recovered_count_path(const fs::path& claimed_manifest) {
+  fs::path p = claimed_manifest;
+  return p.replace_extension(".recovered");
+}
 
 std::vector<RecoveredJob> recover_orphaned_jobs(const SpoolPaths& spool, const fs::path& owner_dir) {
   std::vector<RecoveredJob> recovered;
@@ -49,14 +59,29 @@ std::vector<RecoveredJob> recover_orphaned_jobs(const SpoolPaths& spool, const f
       }
     }
     for (const fs::path& manifest : list_manifests(folder)) {
+      const fs::path old_count = recovered_count_path(manifest);
+      const int times = read_count(old_count) + 1;
       std::optional<fs::path> moved = move_into_folder(manifest, owner_dir);
-      if (moved) recovered.push_back({*moved, name});
+      std::error_code rm;
+      if (!moved) continue;  // another daemon took it first
+      {
+        std::ofstream count(recovered_count_path(*moved), std::ios::trunc);
+        count << times << "\n";
+      }
+      fs::remove(old_count, rm);
+      recovered.push_back({*moved, name, times});
     }
     // Emptied: owner.json goes last, so a folder with jobs always names its owner.
     std::error_code rm;
     bool empty = true;
-    for (const auto& left : fs::directory_iterator(folder, rm))
+    for (const auto& left : fs::directory_iterator(folder, rm)) {
+      if (left.path().extension() == ".recovered") {  // of a manifest that is gone
+        std::error_code stale;
+        fs::remove(left.path(), stale);
+        continue;
+      }
       if (left.path().filename() != "owner.json") empty = false;
+    }
     if (empty) {
       fs::remove(folder / "owner.json", rm);
       fs::remove(folder, rm);

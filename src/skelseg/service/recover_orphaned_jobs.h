@@ -8,6 +8,8 @@
 // there); every manifest is moved into OWNER_DIR, rename being the lock when two
 // daemons recover at once; the emptied folder is removed. Folders of live owners and of
 // other hosts are left alone; so are hidden entries of running/ (folders being made).
+// Each manifest's count of takings-back travels with it (NAME.recovered, a number,
+// beside the manifest), so a job that keeps killing its daemon can be given up on.
 #pragma once
 
 #include <filesystem>
@@ -21,7 +23,11 @@ namespace skelseg {
 struct RecoveredJob {
   std::filesystem::path manifest;  // in OWNER_DIR
   std::string previous_owner;      // the dead owner's folder name
+  int times_recovered = 1;         // this taking-back included
 };
+
+// The file holding a claimed manifest's count of takings-back: NAME.recovered beside it.
+std::filesystem::path recovered_count_path(const std::filesystem::path& claimed_manifest);
 
 std::vector<RecoveredJob> recover_orphaned_jobs(const SpoolPaths& spool, const std::filesystem::path& owner_dir);
 

@@ -50,12 +50,15 @@ void run_one(const fs::path& manifest, const SpoolPaths& spool, const DaemonOpti
   settings.display_name = (spool.incoming / manifest.filename()).string();
   settings.relative_to = spool.incoming;
   settings.cache = options.cache;
+  settings.memory_budget = options.memory_budget;
   settings.on_stage_event = [&metrics](const StageEvent& e) {
     if (e.kind == StageEvent::Kind::finished && e.record) record_stage(metrics, *e.record);
   };
   const JobOutcome outcome = run_spool_job(manifest, settings);
   try {
     const fs::path filed = finish_job(spool, manifest, outcome);
+    std::error_code rm;
+    fs::remove(recovered_count_path(manifest), rm);
     if (outcome.succeeded) {
       log_info("job_done", "job " + job + " done",
                {{"job", job}, {"to", filed.string()}, {"wall_s", outcome.report.value("wall_s", 0.0)}});
@@ -144,6 +147,26 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
   auto recover = [&] {
     try {
       for (const RecoveredJob& r : recover_orphaned_jobs(spool, owner_dir)) {
+        if (r.times_recovered >= options.max_recoveries) {
+          JobOutcome given_up;
+          given_up.error = {{"format", "skelseg-job-error/1"},
+                            {"job", r.manifest.stem().string()},
+                            {"exit_code", int(kExitInternal)},
+                            {"class", "daemon died"},
+                            {"stage", "daemon"},
+                            {"message", "the daemon running this job died " + std::to_string(r.times_recovered) +
+                                            " times (a crash, kill -9, the OOM killer or a reboot); it is not run "
+                                            "again (see --max-recoveries). Run it alone with skelseg run to see why"}};
+          const fs::path filed = finish_job(spool, r.manifest, given_up);
+          std::error_code rm;
+          fs::remove(recovered_count_path(r.manifest), rm);
+          log_error("job_given_up", "job " + r.manifest.stem().string() + " given up after its daemon died " +
+                                        std::to_string(r.times_recovered) + " times",
+                    {{"job", r.manifest.stem().string()}, {"to", filed.string()}, {"times", r.times_recovered}});
+          std::lock_guard<std::mutex> mlock(metrics.mutex);
+          metrics.jobs_failed_internal += 1;
+          continue;
+        }
         log_warn("job_recovered", "took back job " + r.manifest.stem().string() + " from a dead daemon",
                  {{"job", r.manifest.stem().string()}, {"previous_owner", r.previous_owner}});
         std::lock_guard<std::mutex> lock(queue.mutex);
@@ -214,6 +237,8 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
            {{"running", running}, {"returned", unstarted.size()}});
   for (const fs::path& manifest : unstarted) {
     try {
+      std::error_code rm;
+      fs::remove(recovered_count_path(manifest), rm);
       move_into_folder(manifest, spool.incoming);
     } catch (const std::exception& e) {
       log_error("unclaim_failed", e.what(), {{"manifest", manifest.string()}});
@@ -237,7 +262,7 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
     fs::remove(owner_dir, ec);
   }
   log_info("daemon_stopped", "skelsegd stopped", {{"done", metrics.jobs_done},
-                                                  {"failed", metrics.jobs_failed_bad_input + metrics.jobs_failed_internal}});
+                                                  {"failed", metrics.jobs_failed_bad_input + metrics.jobs_failed_over_budget + metrics.jobs_failed_internal}});
   return kExitOk;
 }
 

@@ -20,15 +20,22 @@
 #include <optional>
 #include <string>
 
+#include "skelseg/core/memory_budget.h"
+
 namespace skelseg {
 
 struct DaemonOptions {
   std::filesystem::path spool;
   int workers = 1;                                // jobs run at once (each uses TBB inside)
   std::optional<std::filesystem::path> cache;     // shared stage cache folder (must exist)
+  std::optional<MemoryBudget> memory_budget;      // per job; empty: the memory available when the job starts
   std::string listen;                             // "HOST:PORT" for /healthz and /metrics; "" = none
   double poll_interval_s = 0.2;                   // how often incoming/ is looked at
   double recover_interval_s = 5.0;                // how often running/ is checked for dead daemons
+  // A job taken back from a dead daemon this many times is not run again but filed in
+  // failed/ (error.json class "daemon died"): a job that crashes or OOM-kills its daemon
+  // would otherwise be retried forever.
+  int max_recoveries = 3;
 };
 
 int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop);
