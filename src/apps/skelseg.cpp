@@ -12,6 +12,7 @@
 #include "skelseg/capture/capture_scan.h"
 #include "skelseg/capture/read_marker_board.h"
 #include "add_farm_commands.h"
+#include "add_regress_command.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
 #include "skelseg/core/json_reader.h"
@@ -305,6 +306,7 @@ int main(int argc, char** argv) {
   add_synth(app, &result);
   add_config(app, &result);
   add_farm_commands(app, &result, guarded);
+  add_regress_command(app, &result, guarded);
 
   try {
     app.parse(argc, argv);
