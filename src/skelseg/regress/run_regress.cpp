@@ -148,7 +148,7 @@ RegressSummary run_regress(const RegressOptions& options) {
   std::error_code ec;
   if (!options.update || fs::exists(options.baseline / "baseline.json", ec)) {
     try {
-      baseline = read_regress_baseline(options.baseline);
+      baseline = read_regress_baseline(summary.baseline_dir);
     } catch (const InputError& e) {
       if (!options.update) throw;
       summary.warnings.push_back(std::string("the previous baseline is unreadable and is replaced: ") + e.what());
