@@ -159,6 +159,21 @@ TEST(CompareRigOutputs, IdenticalOutputsPassEveryCheck) {
   EXPECT_EQ(c.measures["baseline_wall_s"], 2.0);
 }
 
+TEST(CompareRigOutputs, VerticesSharingAPositionAcrossACutAgree) {
+  // A cut leaves two vertices at one position, one per side: whichever of them is
+  // "nearest", the new vertex agrees when either carries its joint.
+  RigOutputs a = plane_rig();
+  for (int k = 0; k < 3; ++k) {
+    const size_t v = size_t(20 * k + 9);  // x = 9, in "left"
+    a.rig.mesh.positions.push_back(a.rig.mesh.positions[v]);
+    a.rig.mesh.normals.push_back(a.rig.mesh.normals[v]);
+    a.rig.skin.joints.push_back({1, 0, 0, 0});  // the copy belongs to "right"
+    a.rig.skin.weights.push_back({1, 0, 0, 0});
+  }
+  const RigComparison c = compare_rig_outputs(a, a, {}, RegressThresholds{});
+  EXPECT_EQ(check(c, "dominant_joint_agreement").value, 1.0) << check(c, "dominant_joint_agreement").detail;
+}
+
 TEST(CompareRigOutputs, EachMetricMeasuresItsKnownChange) {
   const RigOutputs base = plane_rig();
   RigOutputs now = plane_rig();

@@ -1,6 +1,7 @@
 #include "skelseg/regress/compare_rig_outputs.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -134,11 +135,20 @@ RigComparison compare_rig_outputs(const RigOutputs& now, const RigOutputs& basel
   const std::vector<int32_t> nearest = nearest_vertices(a.positions, b.positions);
   size_t agree = 0;
   std::map<std::string, size_t> disagreeing;  // new vertex's joint -> count
+  // Where the cuts separate parts, two vertices share one position (one per side):
+  // every baseline joint at the nearest position counts.
+  std::map<std::array<float, 3>, std::vector<int32_t>> at_position;
+  for (size_t v = 0; v < b.positions.size(); ++v)
+    at_position[{b.positions[v].x(), b.positions[v].y(), b.positions[v].z()}].push_back(int32_t(v));
   for (size_t v = 0; v < nearest.size(); ++v) {
     const std::string mine = v < dom_a.size() ? joint_name(now.rig, dom_a[v]) : "";
-    const std::string theirs = nearest[v] >= 0 && size_t(nearest[v]) < dom_b.size()
-                                   ? joint_name(baseline.rig, dom_b[size_t(nearest[v])]) : "";
-    if (!mine.empty() && mine == theirs) ++agree;
+    bool same = false;
+    if (nearest[v] >= 0 && !mine.empty()) {
+      const Eigen::Vector3f& p = b.positions[size_t(nearest[v])];
+      for (int32_t u : at_position[{p.x(), p.y(), p.z()}])
+        if (size_t(u) < dom_b.size() && joint_name(baseline.rig, dom_b[size_t(u)]) == mine) same = true;
+    }
+    if (same) ++agree;
     else ++disagreeing[mine.empty() ? "(none)" : mine];
   }
   std::string worst_joint;

@@ -9,7 +9,9 @@
 //   surface_mean_mm.new_to_baseline / .baseline_to_new   mean vertex-to-surface distance
 //   surface_p95_mm.new_to_baseline / .baseline_to_new    95th percentile (nearest rank)
 //   dominant_joint_agreement   fraction of new vertices whose largest-weight joint has the
-//                              name of the nearest baseline vertex's; at least the limit
+//                              name of the nearest baseline vertex's (of any baseline vertex
+//                              at that position: cuts leave one vertex per side); at least
+//                              the limit
 //   joint_names                joints in one rig only; 0 allowed
 //   joint_position_mm          largest move of a joint present in both (detail names it)
 //   bone_count                 |bones in new - bones in baseline| (voxels_per_bone); 0
