@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_reader.h"
@@ -284,11 +285,20 @@ TEST(ReadGlbRig, ReadsBackWhatWriteGltfWrote) {
 }
 
 TEST(ReadRegressThresholds, DefaultsFileAndErrors) {
-  // configs/regress_thresholds.json is the defaults, verbatim.
-  const nlohmann::json file = read_json_file(testing::repo_dir() / "configs/regress_thresholds.json");
+  // configs/regress/thresholds.json is the defaults, verbatim.
+  const nlohmann::json file = read_json_file(testing::repo_dir() / "configs/regress/thresholds.json");
   EXPECT_EQ(file, regress_thresholds_json(RegressThresholds{}));
-  EXPECT_EQ(regress_thresholds_json(read_regress_thresholds(testing::repo_dir() / "configs/regress_thresholds.json")),
+  EXPECT_EQ(regress_thresholds_json(read_regress_thresholds(testing::repo_dir() / "configs/regress/thresholds.json")),
             file);
+
+  // docs/regress.md's table ("| `key` | default | unit |") names every field with its default.
+  const std::string doc = testing::read_text(testing::repo_dir() / "docs/regress.md");
+  for (const auto& [key, value] : file.items()) {
+    if (key == "format") continue;
+    std::ostringstream row;
+    row << "| `" << key << "` | " << value.get<double>() << " |";
+    EXPECT_NE(doc.find(row.str()), std::string::npos) << row.str();
+  }
 
   ScratchDir dir("regress_thresholds");
   write_text(dir / "some.json", R"({"surface_p95_mm": 2.5})");

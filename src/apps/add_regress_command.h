@@ -43,7 +43,7 @@ inline void add_regress_command(CLI::App& app, int* result,
       ->capture_default_str();
   sub->add_option("--config", *config, "Options JSON for every job (see configs/)");
   sub->add_option("--thresholds", *thresholds,
-                  "Thresholds JSON (default: the built-in ones, as configs/regress_thresholds.json)");
+                  "Thresholds JSON (default: the built-in ones, as configs/regress/thresholds.json)");
   sub->add_option("--cache", *cache,
                   "Stage cache to use (must exist) instead of a fresh OUT/cache; a cache kept across code changes "
                   "can hide a regression");

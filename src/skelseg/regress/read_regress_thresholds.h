@@ -1,7 +1,7 @@
 // How far a regression run lets each metric move before a scan counts as regressed.
 //
 // RegressThresholds: the limits, with their defaults (docs/regress.md explains each;
-//   configs/regress_thresholds.json holds these values). Distances in mm, fractions in
+//   configs/regress/thresholds.json holds these values). Distances in mm, fractions in
 //   [0, 1]. A check passes when the measured value is within its limit (<= for a
 //   change, >= for the dominant-joint agreement).
 // read_regress_thresholds(file): a JSON object {"format": "skelseg-regress-thresholds/1",
