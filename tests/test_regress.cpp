@@ -45,21 +45,23 @@ fs::path test_config() { return repo_dir() / "tests/data/regress/config.json"; }
 
 class Regress : public ::testing::Test {
  protected:
-  // The datasets, made once per test process (each ctest entry is a process).
-  static void SetUpTestSuite() {
-    scratch_ = new ScratchDir("regress_datasets");
-    for (const SynthScan& s : kScans) {
-      const auto r = run_skelseg({"synth", "--out", (datasets() / s.id).string(), "--toy", s.toy, "--seed", s.seed,
-                                  "--cameras", "24", "--rings", "2", "--width", "160", "--height", "120",
-                                  "--tilt-deg", s.tilt});
-      ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The datasets, made on first use, once per test process (each ctest entry is one).
+  static fs::path datasets() {
+    if (!scratch_) {
+      scratch_ = new ScratchDir("regress_datasets");
+      for (const SynthScan& s : kScans) {
+        const auto r = run_skelseg({"synth", "--out", (scratch_->path() / "datasets" / s.id).string(), "--toy", s.toy,
+                                    "--seed", s.seed, "--cameras", "24", "--rings", "2", "--width", "160", "--height",
+                                    "120", "--tilt-deg", s.tilt});
+        EXPECT_EQ(r.exit_code, 0) << r.output;
+      }
     }
+    return scratch_->path() / "datasets";
   }
   static void TearDownTestSuite() {
     delete scratch_;
     scratch_ = nullptr;
   }
-  static fs::path datasets() { return scratch_->path() / "datasets"; }
 
   // skelseg regress over the datasets with the test config (and more arguments).
   static testing::CommandResult regress(const fs::path& baseline, const fs::path& out,

@@ -280,6 +280,14 @@ TEST(ReadGlbRig, ReadsBackWhatWriteGltfWrote) {
     EXPECT_EQ(back.joints[j].parent, rig.joints[j].parent);
     EXPECT_NEAR((back.joints[j].position - rig.joints[j].position).norm(), 0, 1e-9);
   }
+  write_text(dir / "report.json", R"({"outputs": {"glb": "c.glb"}, "nodes": {}, "segmentation": {"voxels_per_bone": [4, 2]}})");
+  EXPECT_EQ(read_rig_outputs((dir / "report.json").string()).rig.mesh.positions, rig.mesh.positions);
+  write_text(dir / "report.json", R"({"outputs": {"glb": "c.glb"}, "segmentation": {"voxels_per_bone": [4, "x"]}})");
+  EXPECT_NE(error_of([&] { read_rig_outputs((dir / "report.json").string()); }).find("report.json:/segmentation/voxels_per_bone/1"),
+            std::string::npos);
+  write_text(dir / "report.json", R"({"outputs": {}})");
+  EXPECT_NE(error_of([&] { read_rig_outputs((dir / "report.json").string()); }).find("report.json:/outputs/glb"),
+            std::string::npos);
   write_text(dir / "bad.glb", "not a glb");
   EXPECT_NE(error_of([&] { read_glb_rig(dir / "bad.glb"); }).find("bad.glb: not a readable .glb"), std::string::npos);
 }

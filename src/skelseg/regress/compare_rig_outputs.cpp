@@ -103,6 +103,14 @@ RigOutputs read_rig_outputs(const std::string& report_json) {
   JsonRef root(out.report, report_json);
   if (!root.is_object()) root.fail("expected a skelseg-report/1 object");
   const std::string glb = root["outputs"]["glb"].string();
+  // What the comparison reads, checked here so a damaged report is an error naming it.
+  if (root.has("nodes") && !root["nodes"].is_object()) root["nodes"].fail("expected an object of nodes");
+  if (root.has("wall_s")) root["wall_s"].non_negative();
+  if (root.has("segmentation") && root["segmentation"].has("voxels_per_bone")) {
+    JsonRef counts = root["segmentation"]["voxels_per_bone"];
+    if (!counts.is_array()) counts.fail("expected an array of voxel counts");
+    for (size_t i = 0; i < counts.size(); ++i) counts[i].integer_in(0, std::numeric_limits<long long>::max());
+  }
   out.rig = read_glb_rig(std::filesystem::path(report_json).parent_path() / glb);
   return out;
 }

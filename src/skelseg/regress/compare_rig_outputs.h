@@ -59,7 +59,8 @@ RigComparison compare_rig_outputs(const RigOutputs& now, const RigOutputs& basel
                                   const std::vector<std::string>& bone_names, const RegressThresholds& thresholds);
 
 // Reads report.json and the .glb it names in "outputs" (beside it), as compare needs.
-// Errors: InputError naming the file and field (no "outputs"/"glb", unreadable files).
+// Errors: InputError naming the file and field (no "outputs"/"glb", unreadable files,
+// "nodes" not an object, "wall_s" or segmentation.voxels_per_bone not counts).
 RigOutputs read_rig_outputs(const std::string& report_json);
 
 // The largest-weight joint of each vertex (ties: the earlier slot), -1 when the vertex

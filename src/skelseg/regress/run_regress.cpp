@@ -157,10 +157,10 @@ RegressSummary run_regress(const RegressOptions& options) {
   if (baseline) summary.baseline = baseline->record;
   if (fs::exists(summary.out, ec) && !fs::is_directory(summary.out, ec))
     throw InputError(summary.out.string(), "", "exists and is not a folder");
-  fs::create_directories(summary.out / "runs");
-  const fs::path cache = options.cache ? *options.cache : fresh_cache(summary.out);
   if (options.cache && !fs::is_directory(*options.cache, ec))
     throw InputError(options.cache->string(), "", "cache directory does not exist");
+  fs::create_directories(summary.out / "runs");
+  const fs::path cache = options.cache ? *options.cache : fresh_cache(summary.out);
 
   // 2. The jobs, at most `jobs` at once.
   summary.scans.resize(datasets.size());
