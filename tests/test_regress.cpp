@@ -163,6 +163,8 @@ TEST_F(Regress, ChangedOptionIsRegressed) {
     ++images;
   EXPECT_EQ(images, 27u);
   EXPECT_NE(html.find("skelseg regress: REGRESSED"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // self-contained
+  EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(file_bytes(committed_baseline() / "baseline.json"), before);
 }
 
@@ -275,6 +277,26 @@ TEST_F(Regress, UpdateWritesABaselineThatThenComparesClean) {
   auto clean = regress(baseline, out / "compare", {"--cache", cache});
   EXPECT_EQ(clean.exit_code, 0) << clean.output;
   EXPECT_EQ(read_json_file(out / "compare/summary.json")["counts"]["passed"], 3);
+  // A manifest naming a scan the baseline does not hold: no_baseline, exit 1.
+  const fs::path listed = out / "listed";
+  fs::create_directories(listed);
+  write_text(listed / "datasets.json",
+             nlohmann::json{{"format", "skelseg-regress-datasets/1"},
+                            {"scans", {{{"scan", (datasets() / "quadruped").string()},
+                                        {"annotations", (datasets() / "quadruped/annotations.json").string()}},
+                                       {{"id", "extra"},
+                                        {"scan", (datasets() / "humanoid").string()},
+                                        {"annotations", (datasets() / "humanoid/annotations.json").string()}}}}}
+                 .dump());
+  const auto missing = run_skelseg({"regress", "--datasets", listed.string(), "--baseline", baseline.string(), "--out",
+                                    (out / "listed_out").string(), "--config", test_config().string(), "--cache", cache});
+  EXPECT_EQ(missing.exit_code, 1) << missing.output;
+  const nlohmann::json listed_summary = read_json_file(out / "listed_out/summary.json");
+  EXPECT_EQ(scan_of(listed_summary, "quadruped")["status"], "passed");
+  EXPECT_EQ(scan_of(listed_summary, "extra")["status"], "no_baseline");
+  EXPECT_NE(read_text(out / "listed_out/junit.xml").find("<failure type=\"no_baseline\" message=\"the baseline holds no entry"),
+            std::string::npos);
+
   // A second update replaces it whole (the previous comparison still reported).
   ASSERT_EQ(regress(baseline, out / "u2", {"--update", "--cache", cache}).exit_code, 0);
   EXPECT_EQ(read_json_file(baseline / "baseline.json")["scans"].size(), 3u);
