@@ -45,7 +45,8 @@ ModelFrame choose_model_grid(const Eigen::Isometry3d& world_to_model,
   }
   if (worst_out > 0) {  // the node farthest out is named
     std::ostringstream msg;
-    msg << "node " << node_names.at(worst) << " (with its radius) lies " << std::round(worst_out * 1000)
+    msg << "node " << node_names.at(worst) << " (with its radius) lies "
+        << (worst_out < 0.01 ? std::round(worst_out * 1e4) / 10 : std::round(worst_out * 1000))
         << " mm outside the " << options.size_m << " m fusion volume placed on the ground around the skeleton; "
         << "check its clicks or position, or raise fusion.volume.size_m";
     throw input_error_at(worst < node_sources.size() ? node_sources[worst] : node_names.at(worst), msg.str());
