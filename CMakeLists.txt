@@ -14,6 +14,11 @@ option(SKELSEG_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(SKELSEG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SKELSEG_BUILD_BENCH "Build the benchmarks" ON)
 
+# Sanitizer and fuzzing builds (CI: build-asan, build-tsan; see cmake/sanitizers.cmake).
+set(SKELSEG_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+option(SKELSEG_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+include(${CMAKE_SOURCE_DIR}/cmake/sanitizers.cmake)
+
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
@@ -70,8 +75,12 @@ add_executable(skelsegd src/apps/skelsegd.cpp)
 target_compile_options(skelsegd PRIVATE ${SKELSEG_WARNINGS})
 target_link_libraries(skelsegd PRIVATE libskelseg CLI11::CLI11)
 
-if(SKELSEG_BUILD_TESTS)
+if(SKELSEG_BUILD_TESTS OR SKELSEG_FUZZ)
   enable_testing()
+  add_subdirectory(fuzz)  # entry points (replayed by test_fuzz_regressions), fuzzers when SKELSEG_FUZZ
+endif()
+
+if(SKELSEG_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   # One test executable per file in tests/, named after it.
@@ -81,12 +90,27 @@ if(SKELSEG_BUILD_TESTS)
   target_compile_definitions(skelseg_testing PUBLIC
     SKELSEG_BINARY="$<TARGET_FILE:skelseg>" SKELSEG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     SKELSEG_SYNTH_DRIVER="$<TARGET_FILE:skelseg_synth_driver>" SKELSEG_OPENNI2_LIBRARY="${OPENNI2_LIBRARY}")
+  # Our main(): a test "skipped" because its SetUpTestSuite failed is a failure in CTest, not a
+  # skip (tests/support/gtest_main.cpp); a real GTEST_SKIP still shows as skipped.
+  add_library(skelseg_gtest_main STATIC ${CMAKE_SOURCE_DIR}/tests/support/gtest_main.cpp)
+  target_link_libraries(skelseg_gtest_main PUBLIC GTest::gtest)
+  add_executable(skelseg_setup_failure_probe ${CMAKE_SOURCE_DIR}/tests/support/setup_failure_probe.cpp)
+  target_link_libraries(skelseg_setup_failure_probe PRIVATE skelseg_gtest_main)
+  add_executable(skelseg_setup_failure_probe_plain ${CMAKE_SOURCE_DIR}/tests/support/setup_failure_probe.cpp)
+  target_link_libraries(skelseg_setup_failure_probe_plain PRIVATE GTest::gtest_main)
+  target_compile_definitions(skelseg_testing PUBLIC SKELSEG_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    SKELSEG_CTEST="${CMAKE_CTEST_COMMAND}" SKELSEG_SETUP_FAILURE_PROBE="$<TARGET_FILE:skelseg_setup_failure_probe>"
+    SKELSEG_SETUP_FAILURE_PROBE_PLAIN="$<TARGET_FILE:skelseg_setup_failure_probe_plain>")
   foreach(src ${SKELSEG_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_compile_options(${name} PRIVATE ${SKELSEG_WARNINGS})
-    target_link_libraries(${name} PRIVATE skelseg_testing GTest::gtest_main)
-    add_dependencies(${name} skelseg skelsegd skelseg_synth_driver)
+    target_link_libraries(${name} PRIVATE skelseg_testing skelseg_gtest_main)
+    if(name STREQUAL "test_fuzz_regressions")
+      target_link_libraries(${name} PRIVATE skelseg_fuzz_entries)
+    endif()
+    add_dependencies(${name} skelseg skelsegd skelseg_synth_driver skelseg_setup_failure_probe
+      skelseg_setup_failure_probe_plain)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endforeach()
 endif()

@@ -1,11 +1,18 @@
 #!/usr/bin/env bash
 # The README's test command: installs dependencies, builds with warnings as errors,
-# runs the whole GoogleTest suite through CTest. Exit code: CTest's.
+# runs the whole GoogleTest suite through CTest, then (unless SKELSEG_NO_SANITIZERS=1) the
+# sanitizer builds: scripts/test_sanitizers.sh. Exit code: non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
+# ccache only accelerates (CCACHE_BASEDIR: clean clones at other paths hit the same cache).
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  export CCACHE_BASEDIR="$PWD"
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 build=${SKELSEG_BUILD_DIR:-build}
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKELSEG_WERROR=ON >/dev/null
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKELSEG_WERROR=ON "${launcher[@]}" >/dev/null
 cmake --build "$build" --parallel "$(nproc)"
-cd "$build"
-ctest --output-on-failure --timeout 900 -j "$(nproc)"
+(cd "$build" && ctest --output-on-failure --timeout 900 -j "$(nproc)")
+if [ "${SKELSEG_NO_SANITIZERS:-0}" != "1" ]; then bash scripts/test_sanitizers.sh; fi

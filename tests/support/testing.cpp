@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -78,11 +79,27 @@ std::string error_of(const std::function<void()>& f) {
   return "no error";
 }
 
+// SKELSEG_TEST_INPUTS_DIR=DIR: every file the tests write is also copied to
+// DIR/<pid>-<n>__<its path, '/' as '%'>, so fuzz/make_corpora.sh can seed the fuzzers with
+// the bad-input tests' files (grouped by name and folder).
+static void record_test_input(const fs::path& path, const std::string& text) {
+  const char* dir = std::getenv("SKELSEG_TEST_INPUTS_DIR");
+  if (!dir || !*dir) return;
+  static int count = 0;
+  std::string flat = fs::absolute(path).lexically_normal().string();
+  std::replace(flat.begin(), flat.end(), '/', '%');
+  fs::create_directories(dir);
+  std::ofstream copy(fs::path(dir) / (std::to_string(::getpid()) + "-" + std::to_string(count++) + "__" + flat),
+                     std::ios::binary);
+  copy << text;
+}
+
 void write_text(const fs::path& path, const std::string& text) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary);
   out << text;
   if (!out) throw std::runtime_error("cannot write " + path.string());
+  record_test_input(path, text);
 }
 
 std::string read_text(const fs::path& path) {

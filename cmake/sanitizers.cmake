@@ -1,0 +1,31 @@
+# SKELSEG_SANITIZE=address,undefined | thread: every target (library, apps, tests, fuzz
+# targets) is compiled and linked with those sanitizers, and any report aborts the process
+# (-fno-sanitize-recover=all), so CTest sees a failure. SKELSEG_FUZZ=ON (clang only) adds
+# libFuzzer's coverage instrumentation to everything plus ASan+UBSan; fuzz/CMakeLists.txt then
+# links each fuzz target with -fsanitize=fuzzer. The two combine: one build dir serves both.
+set(skelseg_sanitize_flags "")
+if(SKELSEG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKELSEG_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  if(SKELSEG_SANITIZE MATCHES "thread")
+    message(FATAL_ERROR "SKELSEG_FUZZ builds with address,undefined; it cannot be combined with thread")
+  endif()
+  set(SKELSEG_SANITIZE "address,undefined")
+  list(APPEND skelseg_sanitize_flags -fsanitize=fuzzer-no-link)
+endif()
+if(SKELSEG_SANITIZE)
+  if(SKELSEG_SANITIZE MATCHES "thread" AND SKELSEG_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "SKELSEG_SANITIZE: thread and address cannot be combined")
+  endif()
+  list(APPEND skelseg_sanitize_flags -fsanitize=${SKELSEG_SANITIZE} -fno-sanitize-recover=all
+    -fno-omit-frame-pointer -g1)
+  # -O1 (after the build type's -O3, so it wins): sanitized Eigen-heavy files compile 3-5x
+  # faster than at -O3, which keeps CI's sanitizer builds within budget.
+  add_compile_options(-O1)
+  add_compile_options(${skelseg_sanitize_flags})
+  add_link_options(${skelseg_sanitize_flags})
+  # Tests read this to shrink their biggest synthetic cases (sanitizers run 2-15x slower).
+  add_compile_definitions(SKELSEG_SANITIZER_BUILD=1)
+  message(STATUS "skelseg: sanitizers ${SKELSEG_SANITIZE} (${skelseg_sanitize_flags})")
+endif()

@@ -1,0 +1,83 @@
+#include "fuzz_support.h"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+
+namespace skelseg::fuzz {
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Scratch {
+  fs::path path;
+  Scratch() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/skelseg-fuzz-XXXXXX";
+    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
+    path = pattern;
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+}  // namespace
+
+const fs::path& scratch_dir() {
+  static Scratch scratch;
+  return scratch.path;
+}
+
+fs::path write_scratch(const std::string& relative, const std::string& bytes) {
+  fs::path p = scratch_dir() / relative;
+  fs::create_directories(p.parent_path());
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out) throw std::runtime_error("cannot write " + p.string());
+  return p;
+}
+
+fs::path fresh_scratch_folder(const std::string& relative) {
+  fs::path p = scratch_dir() / relative;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+std::vector<std::string> split_parts(const uint8_t* data, size_t size, size_t parts) {
+  std::string all(reinterpret_cast<const char*>(data), size);
+  std::vector<std::string> out;
+  const std::string sep = kPartSeparator;
+  size_t at = 0;
+  while (out.size() + 1 < parts) {
+    size_t next = all.find(sep, at);
+    if (next == std::string::npos) break;
+    out.push_back(all.substr(at, next - at));
+    at = next + sep.size();
+  }
+  out.push_back(all.substr(std::min(at, all.size())));
+  out.resize(parts);
+  return out;
+}
+
+const std::vector<FuzzEntry>& fuzz_entries() {
+  static const std::vector<FuzzEntry> entries = {
+      {"fuzz_read_scan", fuzz_read_scan},
+      {"fuzz_read_annotations", fuzz_read_annotations},
+      {"fuzz_read_tum", fuzz_read_tum},
+      {"fuzz_read_7scenes", fuzz_read_7scenes},
+      {"fuzz_load_frame", fuzz_load_frame},
+      {"fuzz_read_job_manifest", fuzz_read_job_manifest},
+      {"fuzz_read_farm_jobs", fuzz_read_farm_jobs},
+      {"fuzz_read_calibration", fuzz_read_calibration},
+      {"fuzz_read_marker_board", fuzz_read_marker_board},
+      {"fuzz_cache_manifest", fuzz_cache_manifest},
+      {"fuzz_cache_entry", fuzz_cache_entry},
+  };
+  return entries;
+}
+
+}  // namespace skelseg::fuzz
