@@ -52,12 +52,15 @@ class ByteReader {
   std::vector<T> array(size_t expected_count) {
     uint64_t n = u64();
     if (n != expected_count) fail("array of the wrong length");
+    // Before allocating: a corrupt length must not allocate more than the bytes hold.
+    if (n > remaining() / sizeof(T)) fail("truncated");
     std::vector<T> v(n);
     take(v.data(), n * sizeof(T));
     return v;
   }
   std::string blob() {
     uint64_t n = u64();
+    if (n > remaining()) fail("truncated");
     std::string s(n, '\0');
     take(s.data(), n);
     return s;
@@ -67,6 +70,7 @@ class ByteReader {
   }
 
  private:
+  size_t remaining() const { return bytes_.size() - at_; }
   [[noreturn]] void fail(const std::string& why) { throw InputError(source_, "", why); }
   uint64_t u64() {
     uint64_t n = 0;

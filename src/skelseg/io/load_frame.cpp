@@ -3,7 +3,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <fstream>
+#include <iterator>
+
 #include "skelseg/core/error.h"
+#include "skelseg/io/image_size_from_header.h"
 
 namespace skelseg {
 
@@ -38,12 +42,24 @@ std::string size_text(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
-cv::Mat read_image(const std::filesystem::path& path, const std::string& field) {
+// Reads the file, checks its header's size against the intrinsics, and only then decodes
+// it: a header may claim any size, and decoding allocates it (image_size_from_header.h).
+cv::Mat read_image(const std::filesystem::path& path, const std::string& field, const Intrinsics& k,
+                   const char* intrinsics_name) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(path.string(), field, "the image file does not exist");
   }
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw InputError(path.string(), field, "the image file cannot be read");
+  const cv::Size header = image_size_from_header(bytes, path.string(), field);
+  if (header.width != k.width || header.height != k.height) {
+    throw InputError(path.string(), field,
+                     "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
+                         "), got " + size_text(header.width, header.height));
+  }
+  cv::Mat m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, bytes.data()), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InputError(path.string(), field, "cannot be decoded as an image");
   return m;
 }
@@ -62,7 +78,7 @@ void check_size(const cv::Mat& m, const Intrinsics& k, const std::filesystem::pa
 cv::Mat load_depth(const Scan& scan, size_t frame) {
   const ScanFrame& f = frame_of(scan, frame);
   const std::string field = "frame " + std::to_string(frame);
-  cv::Mat m = read_image(f.depth, field);
+  cv::Mat m = read_image(f.depth, field, scan.depth_intrinsics, "depth_intrinsics");
   if (m.type() != CV_16UC1) {
     throw InputError(f.depth.string(), field,
                      "expected a 16-bit single-channel PNG, got " + describe(m));
@@ -75,7 +91,7 @@ cv::Mat load_color(const Scan& scan, size_t frame) {
   const ScanFrame& f = frame_of(scan, frame);
   if (f.color.empty()) return cv::Mat();
   const std::string field = "frame " + std::to_string(frame);
-  cv::Mat m = read_image(f.color, field);
+  cv::Mat m = read_image(f.color, field, scan.color_intrinsics, "color_intrinsics");
   if (m.depth() != CV_8U || (m.channels() != 1 && m.channels() != 3 && m.channels() != 4)) {
     throw InputError(f.color.string(), field,
                      "expected an 8-bit gray, RGB or RGBA image, got " + describe(m));

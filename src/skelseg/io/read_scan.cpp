@@ -1,4 +1,6 @@
 #include "skelseg/io/read_scan.h"
+
+#include "skelseg/io/image_size_from_header.h"
 #include "skelseg/io/read_intrinsics.h"
 
 #include <Eigen/SVD>
@@ -172,13 +174,19 @@ std::optional<fs::path> find_k_file(const fs::path& folder) {
   return std::nullopt;
 }
 
-// Width and height of an image, from its pixels; InputError naming it when unreadable.
+// Width and height of an image, from its header (not decoded: a header may claim any size);
+// InputError naming it when it is not a readable PNG or JPEG.
 cv::Size image_size(const fs::path& image, const std::string& why) {
-  cv::Mat m = cv::imread(image.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty()) {
-    throw InputError(image.string(), "", "cannot be decoded as an image (needed for " + why + ")");
+  std::ifstream in(image, std::ios::binary);
+  if (!in) throw InputError(image.string(), "", "cannot be read (needed for " + why + ")");
+  std::string head(64 * 1024, '\0');  // JPEG's frame header follows its APPn segments
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  try {
+    return image_size_from_header(head, image.string(), "");
+  } catch (const InputError& e) {
+    throw InputError(image.string(), "", e.message() + " (needed for " + why + ")");
   }
-  return m.size();
 }
 
 std::string folder_name(const fs::path& folder) {

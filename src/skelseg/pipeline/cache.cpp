@@ -22,6 +22,17 @@ namespace skelseg {
 
 namespace {
 
+// nlohmann's value(key, default) throws when the key holds another type; cache files are
+// outside data (other hosts, bit flips), so a field of the wrong type reads as absent.
+std::string string_field(const nlohmann::json& j, const char* key) {
+  auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+long long integer_field(const nlohmann::json& j, const char* key, long long absent) {
+  auto it = j.find(key);
+  return it != j.end() && it->is_number_integer() ? it->get<long long>() : absent;
+}
+
 constexpr const char* kManifestFormat = "skelseg-cache-entry/1";
 constexpr const char* kIndexFormat = "skelseg-cache-index/1";
 
@@ -107,10 +118,10 @@ nlohmann::json CacheKey::index_record() const {
 }
 
 std::string explain_miss(const nlohmann::json& previous, const CacheKey& now) {
-  if (!previous.is_object() || previous.value("stage", "") != now.stage) return "new";
-  if (previous.value("key", "") == now.hex()) return "evicted";
-  if (previous.value("stage_version", -1) != now.stage_version) return "stage version changed";
-  if (previous.value("options_digest", "") != now.options_digest()) return "options changed";
+  if (!previous.is_object() || string_field(previous, "stage") != now.stage) return "new";
+  if (string_field(previous, "key") == now.hex()) return "evicted";
+  if (integer_field(previous, "stage_version", -1) != now.stage_version) return "stage version changed";
+  if (string_field(previous, "options_digest") != now.options_digest()) return "options changed";
   return "input changed";
 }
 
@@ -231,8 +242,8 @@ CacheLookup StageCache::load(const std::string& key, bool with_data) const {
   out.entry.data_digest = m["data_digest"];
   out.entry.data_size = m["data_size"].get<uint64_t>();
   out.entry.counts = m["counts"];
-  out.entry.stage = m.value("stage", "");
-  out.entry.item = m.value("item", "");
+  out.entry.stage = string_field(m, "stage");
+  out.entry.item = string_field(m, "item");
   if (with_data) {
     std::string problem;
     if (!load_data(key, out.entry, problem)) return corrupt(problem);
@@ -268,7 +279,7 @@ nlohmann::json StageCache::previous(const std::string& scope, const std::string&
   std::string text;
   if (!read_file(index_path(scope, node, item), text)) return nullptr;
   nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (!j.is_object() || j.value("format", "") != kIndexFormat) return nullptr;
+  if (!j.is_object() || string_field(j, "format") != kIndexFormat) return nullptr;
   return j;
 }
 
