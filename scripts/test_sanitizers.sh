@@ -3,8 +3,8 @@
 #   build-asan: clang-14, AddressSanitizer + UndefinedBehaviorSanitizer + libFuzzer coverage
 #     (SKELSEG_FUZZ=ON): the whole test suite, then every fuzz target for
 #     SKELSEG_FUZZ_SECONDS (default 20) each, from committed seeds and fuzz/make_corpora.sh's.
-#   build-tsan: clang-14, ThreadSanitizer: the tests of the parallel parts (fusion,
-#     per-bone fast marching, the DAG runner, the daemon).
+#   build-tsan: clang-14, ThreadSanitizer: the tests of the concurrent parts (the DAG
+#     runner, concurrent runs sharing a cache, the daemon); see the note below about TBB.
 # Any sanitizer report aborts its process (-fno-sanitize-recover=all, halt_on_error), so
 # the test fails. Tests honour SKELSEG_SANITIZER_BUILD (compiled in) to shrink big cases.
 set -euo pipefail
@@ -29,10 +29,17 @@ cmake --build "$asan" --parallel "$jobs"
 bash fuzz/make_corpora.sh "$asan"
 (cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs")
 
-# ThreadSanitizer: only the executables of the parallel parts (and the binaries they run).
+# ThreadSanitizer: the executables of the concurrent parts (the DAG runner, concurrent runners
+# sharing a cache, the daemon's worker threads) and the binaries they run. Debian's libtbb is
+# not instrumented: TSan cannot see its hand-offs between threads and reports false races in
+# every parallel_for (tests/sanitizers/tsan.supp says more). So the tests run pinned to one
+# CPU (taskset), where TBB starts no worker threads and runs each parallel algorithm on the
+# calling thread, and TSan checks everything between our own threads (std::thread, the
+# daemon's workers and HTTP listener, concurrent runner processes and threads). Races inside
+# TBB-parallel loops (fusion, per-bone fast marching) need an instrumented TBB: not checked.
 tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
-tsan_tests=(test_integrate_frame test_fast_marching test_pipeline_runner test_pipeline_cache test_skelsegd)
+tsan_tests=(test_pipeline_runner test_pipeline_cache test_skelsegd)
 cmake -S . -B "$tsan" "${common[@]}" -DSKELSEG_SANITIZE=thread >/dev/null
 cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"
 # Only the built executables' tests (the others are listed as <name>_NOT_BUILT).
-(cd "$tsan" && ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
+(cd "$tsan" && taskset -c 0 ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
