@@ -10,6 +10,7 @@ build_packages=(
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libcli11-dev libxxhash-dev
   libtinygltf-dev libboost-iostreams-dev
   libopenni2-dev libopencv-contrib-dev
+  clang-14 libclang-rt-14-dev  # sanitizer and libFuzzer builds (scripts/test_sanitizers.sh)
 )
 # Tools the tests and benchmarks use as judges or peers.
 # blender imports the .fbx/.glb (scripts/blender_check_rig.py), chromium opens report.html,
