@@ -1,6 +1,7 @@
 // The depth and colour image path: arbitrary bytes as a frame's depth and colour file,
 // decoded by load_depth / load_color against intrinsics whose size the input's first
-// four bytes choose (width, height 1..4096 each), so size mismatches are exercised too.
+// four bytes choose (width, height 1..512 each: bigger frames only slow the fuzzer down),
+// so size mismatches are exercised too.
 #include "fuzz_support.h"
 #include "skelseg/core/error.h"
 #include "skelseg/io/load_frame.h"
@@ -9,8 +10,8 @@ namespace skelseg::fuzz {
 
 int fuzz_load_frame(const uint8_t* data, size_t size) {
   if (size < 4) return 0;
-  const int width = 1 + ((data[0] | (data[1] << 8)) % 4096);
-  const int height = 1 + ((data[2] | (data[3] << 8)) % 4096);
+  const int width = 1 + ((data[0] | (data[1] << 8)) % 512);
+  const int height = 1 + ((data[2] | (data[3] << 8)) % 512);
   const std::string bytes(reinterpret_cast<const char*>(data + 4), size - 4);
   Scan scan;
   scan.format = "skelseg-scan/1";
