@@ -3,8 +3,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <fstream>
+#include <iterator>
+
 #include "skelseg/core/error.h"
-#include "skelseg/io/read_image_size.h"
+#include "skelseg/io/image_size_from_header.h"
 
 namespace skelseg {
 
@@ -39,30 +42,35 @@ std::string size_text(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
-void check_size(int width, int height, const Intrinsics& k, const std::filesystem::path& path,
-                const std::string& field, const char* intrinsics_name) {
-  if (width != k.width || height != k.height) {
-    throw InputError(path.string(), field,
-                     "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
-                         "), got " + size_text(width, height));
-  }
-}
-
-// Decodes the image after checking the size its header claims against the intrinsics,
-// so an image claiming more pixels than expected is never allocated; the decoded size is
-// checked again (for formats whose header is not read here).
+// Reads the file, checks its header's size against the intrinsics, and only then decodes
+// it: a header may claim any size, and decoding allocates it (image_size_from_header.h).
 cv::Mat read_image(const std::filesystem::path& path, const std::string& field, const Intrinsics& k,
                    const char* intrinsics_name) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(path.string(), field, "the image file does not exist");
   }
-  if (const std::optional<ImageSize> claimed = read_image_size(path))
-    check_size(claimed->width, claimed->height, k, path, field, intrinsics_name);
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw InputError(path.string(), field, "the image file cannot be read");
+  const cv::Size header = image_size_from_header(bytes, path.string(), field);
+  if (header.width != k.width || header.height != k.height) {
+    throw InputError(path.string(), field,
+                     "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
+                         "), got " + size_text(header.width, header.height));
+  }
+  cv::Mat m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, bytes.data()), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InputError(path.string(), field, "cannot be decoded as an image");
-  check_size(m.cols, m.rows, k, path, field, intrinsics_name);
   return m;
+}
+
+void check_size(const cv::Mat& m, const Intrinsics& k, const std::filesystem::path& path,
+                const std::string& field, const char* intrinsics_name) {
+  if (m.cols != k.width || m.rows != k.height) {
+    throw InputError(path.string(), field,
+                     "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
+                         "), got " + size_text(m.cols, m.rows));
+  }
 }
 
 }  // namespace
@@ -75,6 +83,7 @@ cv::Mat load_depth(const Scan& scan, size_t frame) {
     throw InputError(f.depth.string(), field,
                      "expected a 16-bit single-channel PNG, got " + describe(m));
   }
+  check_size(m, scan.depth_intrinsics, f.depth, field, "depth_intrinsics");
   return m;
 }
 
@@ -87,6 +96,7 @@ cv::Mat load_color(const Scan& scan, size_t frame) {
     throw InputError(f.color.string(), field,
                      "expected an 8-bit gray, RGB or RGBA image, got " + describe(m));
   }
+  check_size(m, scan.color_intrinsics, f.color, field, "color_intrinsics");
   cv::Mat rgb;
   if (m.channels() == 1) cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
   else if (m.channels() == 3) cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB);
