@@ -10,12 +10,6 @@ namespace skelseg {
 
 namespace {
 
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 std::string text_of(const nlohmann::json& j) {
   if (j.is_null()) return "-";
   if (j.is_string()) return j.get<std::string>();
@@ -54,7 +48,7 @@ std::string regress_html(const RegressSummary& summary, const std::map<std::stri
     << summary.count(RegressStatus::regressed) << " regressed, " << summary.count(RegressStatus::no_baseline)
     << " without baseline, " << summary.count(RegressStatus::updated) << " updated, "
     << summary.count(RegressStatus::bad_input) << " bad input, " << summary.count(RegressStatus::internal)
-    << " internal errors) in " << fixed(summary.wall_s, 1) << " s, started " << html_escape(summary.started_utc)
+    << " internal errors) in " << format_fixed(summary.wall_s, 1) << " s, started " << html_escape(summary.started_utc)
     << "; exit code " << code << ". Mode: " << html_escape(summary.mode) << ".</p>\n";
   h << "<p>Datasets " << html_escape(summary.datasets.string()) << ", baseline " << html_escape(summary.baseline_dir.string())
     << ", config " << html_escape(summary.config.empty() ? "(defaults)" : summary.config) << ".</p>\n";
@@ -80,7 +74,7 @@ std::string regress_html(const RegressSummary& summary, const std::map<std::stri
     }
     if (!s.error.empty()) failed = s.error;
     h << "<tr><td><a href=\"#scan-" << html_escape(s.dataset.id) << "\">" << html_escape(s.dataset.id) << "</a></td>"
-      << status_cell(s.status) << "<td>" << html_escape(failed) << "</td><td>" << fixed(s.wall_s, 2) << "</td><td>"
+      << status_cell(s.status) << "<td>" << html_escape(failed) << "</td><td>" << format_fixed(s.wall_s, 2) << "</td><td>"
       << html_escape(base_wall) << "</td></tr>\n";
   }
   h << "</table>\n<p>Timing is shown beside the baseline's but never decides a verdict.</p>\n";
@@ -115,13 +109,7 @@ std::string regress_html(const RegressSummary& summary, const std::map<std::stri
            "threshold)</figcaption></figure>\n</div>\n";
     }
   }
-  h << "<script>\n"
-       "window.addEventListener('load', function () {\n"
-       "  var imgs = document.images, broken = 0;\n"
-       "  for (var i = 0; i < imgs.length; ++i) if (!imgs[i].complete || imgs[i].naturalWidth === 0) ++broken;\n"
-       "  document.body.setAttribute('data-images', broken ? 'broken ' + broken : 'ok ' + imgs.length);\n"
-       "});\n"
-       "</script>\n</body>\n</html>\n";
+  h << html_page_end();
   return h.str();
 }
 

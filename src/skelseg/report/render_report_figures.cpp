@@ -12,18 +12,13 @@
 #include "skelseg/render/encode_png.h"
 #include "skelseg/render/render_mesh.h"
 #include "skelseg/render/voxel_boundary_mesh.h"
+#include "skelseg/report/report_html.h"
 #include "skelseg/skin/named_poses.h"
 #include "skelseg/skin/pose_rig.h"
 
 namespace skelseg {
 
 namespace {
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 Eigen::AlignedBox3d box_of(const std::vector<Eigen::Vector3f>& points) {
   Eigen::AlignedBox3d box;
@@ -179,7 +174,7 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
           Mark m{a.clicks[c].pixel, Eigen::Vector2d::Zero(), false, n, in.skeleton.nodes[n].name};
           m.projected = in.scan.color_intrinsics.project(world_to_camera * in.skeleton.nodes[n].position, &m.node);
           const auto& errors = in.skeleton.nodes[n].reprojection_px;
-          if (c < errors.size()) m.label += " " + fixed(errors[c], 1) + " px";
+          if (c < errors.size()) m.label += " " + format_fixed(errors[c], 1) + " px";
           box.extend(m.click);
           if (m.projected) box.extend(m.node);
           marks.push_back(m);

@@ -142,15 +142,25 @@ std::string report_html(const json& report, const std::vector<ReportSection>& se
     h << "</table>\n";
   }
 
-  // Lets a browser test (and a reader) see that every image decoded.
-  h << "<script>\n"
-       "window.addEventListener('load', function () {\n"
-       "  var imgs = document.images, broken = 0;\n"
-       "  for (var i = 0; i < imgs.length; ++i) if (!imgs[i].complete || imgs[i].naturalWidth === 0) ++broken;\n"
-       "  document.body.setAttribute('data-images', broken ? 'broken ' + broken : 'ok ' + imgs.length);\n"
-       "});\n"
-       "</script>\n</body>\n</html>\n";
+  h << html_page_end();
   return h.str();
+}
+
+std::string html_page_end() {
+  // Lets a browser test (and a reader) see that every image decoded.
+  return "<script>\n"
+         "window.addEventListener('load', function () {\n"
+         "  var imgs = document.images, broken = 0;\n"
+         "  for (var i = 0; i < imgs.length; ++i) if (!imgs[i].complete || imgs[i].naturalWidth === 0) ++broken;\n"
+         "  document.body.setAttribute('data-images', broken ? 'broken ' + broken : 'ok ' + imgs.length);\n"
+         "});\n"
+         "</script>\n</body>\n</html>\n";
+}
+
+std::string format_fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
 }
 
 }  // namespace skelseg

@@ -32,4 +32,12 @@ std::string report_html(const nlohmann::json& report, const std::vector<ReportSe
 // Text made safe for HTML element content and attribute values.
 std::string html_escape(const std::string& text);
 
+// The end of a page: the inline script that marks <body data-images="ok N"> (or "broken
+// K") once its images decoded, and the closing tags. Shared by report.html and
+// `skelseg regress`'s summary.html, which the browser tests read the same way.
+std::string html_page_end();
+
+// v with `digits` digits after the point ("%.*f").
+std::string format_fixed(double v, int digits);
+
 }  // namespace skelseg
