@@ -27,7 +27,8 @@ namespace {
 
 // Sanitizer builds keep shadow memory and quarantines: their peak RSS says nothing about
 // the estimate, which models the release build.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// (SKELSEG_SANITIZER_BUILD: cmake/sanitizers.cmake; clang defines no __SANITIZE_*__.)
+#if defined(SKELSEG_SANITIZER_BUILD) || defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;

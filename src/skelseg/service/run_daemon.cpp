@@ -157,12 +157,21 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
                             {"message", "the daemon running this job died " + std::to_string(r.times_recovered) +
                                             " times (a crash, kill -9, the OOM killer or a reboot); it is not run "
                                             "again (see --max-recoveries). Run it alone with skelseg run to see why"}};
-          const fs::path filed = finish_job(spool, r.manifest, given_up);
-          std::error_code rm;
-          fs::remove(recovered_count_path(r.manifest), rm);
-          log_error("job_given_up", "job " + r.manifest.stem().string() + " given up after its daemon died " +
-                                        std::to_string(r.times_recovered) + " times",
-                    {{"job", r.manifest.stem().string()}, {"to", filed.string()}, {"times", r.times_recovered}});
+          // A job that cannot be filed stays in running/ (never run, never lost); the
+          // other recovered jobs are queued all the same.
+          try {
+            const fs::path filed = finish_job(spool, r.manifest, given_up);
+            std::error_code rm;
+            fs::remove(recovered_count_path(r.manifest), rm);
+            log_error("job_given_up", "job " + r.manifest.stem().string() + " given up after its daemon died " +
+                                          std::to_string(r.times_recovered) + " times",
+                      {{"job", r.manifest.stem().string()}, {"to", filed.string()}, {"times", r.times_recovered}});
+          } catch (const std::exception& e) {
+            log_error("job_not_filed", "job " + r.manifest.stem().string() + " was given up but could not be filed: " +
+                                           e.what(),
+                      {{"job", r.manifest.stem().string()}});
+            continue;
+          }
           std::lock_guard<std::mutex> mlock(metrics.mutex);
           metrics.jobs_failed_internal += 1;
           continue;
