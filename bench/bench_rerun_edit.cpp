@@ -78,6 +78,6 @@ int main(int argc, char** argv) {
                          {"edit_stages_over_5ms", slow},
                          {"edit_output_writes", edit["output_writes"]}};
   std::printf("%s\n", line.dump().c_str());
-  fs::remove_all(work);
+  if (!std::getenv("SKELSEG_BENCH_KEEP")) fs::remove_all(work);
   return 0;
 }

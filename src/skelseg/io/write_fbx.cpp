@@ -189,12 +189,13 @@ const unsigned char kFooterMagic[16] = {0xf8, 0x5a, 0x8c, 0x6a, 0xde, 0xf5, 0xd9
 
 }  // namespace
 
-std::string fbx_bytes(const Rig& rig, const std::string& source) {
+std::string fbx_bytes(const Rig& rig, const std::string& source, const std::string& name) {
   check_rig_for_export(rig, source);
   const Mesh& mesh = rig.mesh;
   const size_t n = mesh.vertex_count();
   const size_t joints = rig.joints.size();
-  const std::string mesh_name = rig.name.empty() ? "mesh" : rig.name;
+  const std::string& given = name.empty() ? rig.name : name;
+  const std::string mesh_name = given.empty() ? "mesh" : given;
   const std::string creator = std::string("skelseg ") + SKELSEG_VERSION;
 
   // Object ids: any distinct non-zero int64 (0 is the scene root).

@@ -37,7 +37,8 @@
 
 namespace skelseg {
 
-std::string fbx_bytes(const Rig& rig, const std::string& source = "rig.fbx");
+// name: the mesh's name in the file; empty: rig.name.
+std::string fbx_bytes(const Rig& rig, const std::string& source = "rig.fbx", const std::string& name = "");
 void write_fbx(const Rig& rig, const std::string& path);
 
 }  // namespace skelseg

@@ -94,7 +94,8 @@ void put(unsigned char*& out, T value) {
 
 }  // namespace
 
-std::string glb_bytes(const Rig& rig, const std::string& source) {
+std::string glb_bytes(const Rig& rig, const std::string& source, const std::string& name_override) {
+  const std::string& name = name_override.empty() ? rig.name : name_override;
   check_rig_for_export(rig, source);
   const Mesh& mesh = rig.mesh;
   const size_t n = mesh.vertex_count();
@@ -208,13 +209,13 @@ std::string glb_bytes(const Rig& rig, const std::string& source) {
   primitive.material = 0;
 
   tinygltf::Mesh gltf_mesh;
-  gltf_mesh.name = rig.name;
+  gltf_mesh.name = name;
   gltf_mesh.primitives.push_back(primitive);
   model.meshes.push_back(gltf_mesh);
 
   // Nodes: the mesh node first, then one per joint (node 1 + j).
   tinygltf::Node mesh_node;
-  mesh_node.name = rig.name.empty() ? "mesh" : rig.name;
+  mesh_node.name = name.empty() ? "mesh" : name;
   mesh_node.mesh = 0;
   mesh_node.skin = 0;
   model.nodes.push_back(mesh_node);
@@ -256,7 +257,7 @@ std::string glb_bytes(const Rig& rig, const std::string& source) {
   model.skins.push_back(skin);
 
   tinygltf::Scene scene;
-  scene.name = rig.name;
+  scene.name = name;
   scene.nodes = {0, 1 + root};
   model.scenes.push_back(scene);
   model.defaultScene = 0;

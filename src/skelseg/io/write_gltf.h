@@ -24,7 +24,9 @@
 
 namespace skelseg {
 
-std::string glb_bytes(const Rig& rig, const std::string& source = "rig.glb");
+// name: the mesh and scene name in the file; empty: rig.name (a job passes the scan's
+// name, so the cached rig, which is shared by scans, need not be copied to rename it).
+std::string glb_bytes(const Rig& rig, const std::string& source = "rig.glb", const std::string& name = "");
 void write_gltf(const Rig& rig, const std::string& path);
 
 }  // namespace skelseg

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 #include <fstream>
 #include <random>
@@ -255,6 +257,15 @@ JobResult run_job(const JobSpec& spec) {
   nlohmann::json sections = nlohmann::json::object();
   const ReportFigures* html_figures = nullptr;
   nlohmann::json write_s = nlohmann::json::object();  // seconds spent writing each output file
+  auto since = [](std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  struct RigFile {
+    std::string kind, file;
+    const Rig* rig;
+    double wall_s = 0;
+  };
+  std::vector<RigFile> rig_files;  // encoded side by side below: each is one core's work
   for (const auto& [kind, id] : pipeline.outputs) {
     if (kind == "tsdf_vdb" && !spec.write_volume) continue;
     std::string file = output_file_name(kind, scan.name);
@@ -263,23 +274,26 @@ JobResult run_job(const JobSpec& spec) {
       add_report_section(sections, kind, *artifact, result, pipeline);
       continue;
     }
-    const auto write_start = std::chrono::steady_clock::now();
     if (kind == "tsdf_vdb") {
+      const auto write_start = std::chrono::steady_clock::now();
       write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
+      write_s[kind] = {{"wall_s", since(write_start)}};
     } else if (kind == "glb" || kind == "fbx") {
-      Rig rig = value_of<Rig>(*artifact);
-      rig.name = scan.name;
-      const std::string path = (out.staging() / file).string();
-      if (kind == "glb") write_gltf(rig, path);
-      else write_fbx(rig, path);
+      rig_files.push_back({kind, file, &value_of<Rig>(*artifact)});
     } else if (kind == "html") {
       html_figures = &value_of<ReportFigures>(*artifact);  // written last: it shows the whole report
     }
-    if (kind != "html")
-      write_s[kind] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count()}};
     outputs[kind] = file;
     job.outputs[kind] = spec.out / file;
   }
+  tbb::parallel_for(size_t(0), rig_files.size(), [&](size_t k) {
+    RigFile& f = rig_files[k];
+    const auto write_start = std::chrono::steady_clock::now();
+    const std::string path = (spec.out / f.file).string();  // named in errors
+    out.write_file(f.file, f.kind == "glb" ? glb_bytes(*f.rig, path, scan.name) : fbx_bytes(*f.rig, path, scan.name));
+    f.wall_s = since(write_start);
+  });
+  for (const RigFile& f : rig_files) write_s[f.kind] = {{"wall_s", f.wall_s}};
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   job.report = {{"format", "skelseg-report/1"},
                 {"name", scan.name},

@@ -72,10 +72,22 @@ void fsync_path(const fs::path& path, int flags) {
   ::close(fd);
 }
 
+// The staged files are written without waiting for the disk (write_file starts their
+// writeback); here every one is made durable before the swap, and a file the disk could
+// not take (EIO, ENOSPC at writeback) fails the commit instead of being swapped in.
 void fsync_tree(const fs::path& dir) {
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (entry.is_regular_file()) fsync_path(entry.path(), O_RDONLY);
-    else if (entry.is_directory()) fsync_path(entry.path(), O_RDONLY | O_DIRECTORY);
+    if (entry.is_regular_file()) {
+      int fd = ::open(entry.path().c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0 || ::fsync(fd) != 0) {
+        const int err = errno;
+        if (fd >= 0) ::close(fd);
+        throw InternalError("cannot write " + entry.path().string() + ": " + std::strerror(err));
+      }
+      ::close(fd);
+    } else if (entry.is_directory()) {
+      fsync_path(entry.path(), O_RDONLY | O_DIRECTORY);
+    }
   }
   fsync_path(dir, O_RDONLY | O_DIRECTORY);
 }
@@ -121,8 +133,29 @@ OutputFolder::~OutputFolder() {
   fs::remove_all(staging_, ec);
 }
 
+void OutputFolder::write_file(const std::string& file_name, const std::string& bytes) const {
+  const fs::path path = staging_ / file_name;
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InternalError("cannot create " + path.string() + ": " + std::strerror(errno));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      int err = errno;
+      ::close(fd);
+      throw InternalError("cannot write " + path.string() + ": " + std::strerror(err));
+    }
+    done += static_cast<size_t>(n);
+  }
+  // Starts the writeback now, without waiting for it: commit()'s fsync then finds most of
+  // the data on disk already (the outputs of a 265k-voxel toy are about 45 MB).
+  ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+  if (::close(fd) != 0) throw InternalError("cannot write " + path.string() + ": " + std::strerror(errno));
+}
+
 void OutputFolder::write_text(const std::string& file_name, const std::string& text) const {
-  write_file_synced(staging_ / file_name, text);
+  write_file(file_name, text);
 }
 
 void OutputFolder::commit() {

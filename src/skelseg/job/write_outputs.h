@@ -5,8 +5,10 @@
 //   It first removes what killed writers of `final` on this host left beside it (their
 //   pid is gone): staging folders, and previous outputs moved aside (put back when
 //   `final` is missing).
-// staging(): where the job writes its files. write_text(): writes and fsyncs one file.
-// commit(): fsyncs the staging tree, then swaps it with an existing `final` in one
+// staging(): where the job writes its files. write_file() / write_text(): write one file
+//   into it and start its writeback, without waiting for the disk.
+// commit(): fsyncs the staging tree (a file that cannot be made durable is an
+//   InternalError and nothing is swapped), then swaps it with an existing `final` in one
 //   renameat2(RENAME_EXCHANGE) and removes the previous outputs; with no `final`, one
 //   rename. A process killed at any point leaves the previous outputs or the new ones,
 //   whole. On a file system without RENAME_EXCHANGE it falls back to two renames, and a
@@ -29,6 +31,7 @@ class OutputFolder {
 
   const std::filesystem::path& staging() const { return staging_; }
   const std::filesystem::path& final_dir() const { return final_; }
+  void write_file(const std::string& file_name, const std::string& bytes) const;
   void write_text(const std::string& file_name, const std::string& text) const;
   void commit();
 

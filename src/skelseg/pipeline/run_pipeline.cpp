@@ -13,6 +13,9 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <optional>
+
+#include "skelseg/pipeline/cache_writer.h"
 
 namespace skelseg {
 
@@ -54,11 +57,12 @@ void check_result(StageResult& result, const Stage& stage, const std::string& id
 }
 
 // Runs the stage and, with a cache, stores its output under key_hex (counts and the
-// stored digest are reported when asked for).
+// stored digest are reported when asked for); with a writer, the store is queued.
 ArtifactPtr compute_stage(const Stage& stage, const std::string& id, const StageInputs& inputs,
                           const nlohmann::json& options, const std::string& item, const StageCache* cache,
                           const std::string& key_hex, const std::atomic<bool>* cancelled,
-                          const MemoryBudget& budget, nlohmann::json* counts = nullptr, std::string* stored_digest = nullptr) {
+                          const MemoryBudget& budget, nlohmann::json* counts = nullptr, std::string* stored_digest = nullptr,
+                          CacheWriter* writer = nullptr) {
   StageResult result;
   try {
     StageContext context(id, item, cancelled, budget);
@@ -75,8 +79,9 @@ ArtifactPtr compute_stage(const Stage& stage, const std::string& id, const Stage
     entry.counts = result.counts;
     entry.stage = stage.name;
     entry.item = item;
-    cache->store(key_hex, entry);
     if (stored_digest) *stored_digest = entry.output_digest;
+    if (writer) writer->store(key_hex, std::move(entry));
+    else cache->store(key_hex, entry);
   }
   if (counts) *counts = result.counts;
   return result.output;
@@ -122,6 +127,7 @@ class Runner {
   Runner(const Pipeline& pipeline, const ArtifactMap& sources, const StageOptions& options,
          const RunSettings& settings)
       : pipeline_(pipeline), options_(options), settings_(settings), nodes_(pipeline.nodes.size()) {
+    if (settings.cache) writer_.emplace(*settings.cache);
     for (const auto& [id, type] : pipeline.sources) {
       auto it = sources.find(id);
       if (it == sources.end() || !it->second) throw InternalError("pipeline source '" + id + "' was not given");
@@ -156,6 +162,7 @@ class Runner {
       for (size_t i : roots) launch(i);
       group_.wait();
     });
+    if (writer_) writer_->wait();  // a finished run's entries are on disk
     if (error_) std::rethrow_exception(error_);
     // Outputs the caller will read are read now, so a corrupt entry among them is found
     // (and recomputed) while its record can still say so.
@@ -347,7 +354,7 @@ class Runner {
         found.problem = "entry holds type '" + found.entry.type + "'";
       }
       if (found.status == CacheLookup::Status::hit) {
-        cache->remember(settings_.cache_scope, node.id, item, key);
+        writer_->remember(settings_.cache_scope, node.id, item, key);
         record.hit = true;
         record.counts = found.entry.counts;
         record.output_digest = found.entry.output_digest;
@@ -398,8 +405,9 @@ class Runner {
 
     record.output_digest.clear();
     ArtifactPtr output = compute_stage(stage, node.id, inputs, options, item, cache, key_hex, &cancelled_,
-                                       settings_.memory_budget, &record.counts, &record.output_digest);
-    if (cache) cache->remember(settings_.cache_scope, node.id, item, key);
+                                       settings_.memory_budget, &record.counts, &record.output_digest,
+                                       writer_ ? &*writer_ : nullptr);
+    if (cache) writer_->remember(settings_.cache_scope, node.id, item, key);
     record.wall_s = seconds();
     emit(StageEvent::Kind::finished, node.id, item, &record);
     return output;
@@ -411,6 +419,7 @@ class Runner {
   ArtifactMap sources_;
   std::vector<NodeState> nodes_;
   tbb::task_group group_;
+  std::optional<CacheWriter> writer_;  // the cache's writes, off the stages' critical path
   std::atomic<bool> cancelled_{false};
   std::mutex error_mutex_, event_mutex_;
   std::exception_ptr error_;

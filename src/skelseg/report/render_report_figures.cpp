@@ -1,9 +1,14 @@
 #include "skelseg/report/render_report_figures.h"
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "skelseg/core/error.h"
 #include "skelseg/io/load_frame.h"
@@ -63,8 +68,11 @@ cv::Mat bone_legend(const SkeletonTree& tree) {
 
 }  // namespace
 
+// The four sections render side by side, and so do the pictures within each (13 renders
+// of the whole mesh, 4 colour frames read and 14 PNGs encoded: each its own task, each
+// into its own slot, so the page is the same for any thread count).
 std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, const ReportFigureOptions& options) {
-  std::vector<ReportSection> sections;
+  std::vector<ReportSection> sections(4);
   const Mesh& mesh = in.rig.mesh;
   RenderOptions render;
   render.width = render.height = options.image_size;
@@ -72,8 +80,8 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
   render.fit_box = box_of(mesh.positions);
 
   // 1. The mesh by bone.
-  {
-    ReportSection s;
+  auto mesh_by_bone = [&] {
+    ReportSection& s = sections[0];
     s.title = "Mesh coloured by bone";
     int parts = 0;
     for (int32_t p : mesh.part) parts = std::max(parts, p + 1);
@@ -81,17 +89,20 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
               " triangles, " + std::to_string(parts) + " closed part(s); model frame, +Y up.";
     const std::pair<const char*, RenderView> views[] = {
         {"front", front_view()}, {"side (from the toy's left)", side_view()}, {"top", top_view()}};
-    for (const auto& [name, view] : views) {
-      const MeshRender r = render_mesh(mesh.positions, mesh.triangles, by_bone, mesh.normals, view, render);
-      s.figures.push_back({name, "", encode_png(r.image)});
-    }
-    s.figures.push_back({"bones", "colour of each bone", encode_png(bone_legend(in.skeleton.tree))});
-    sections.push_back(std::move(s));
-  }
+    s.figures.resize(std::size(views) + 1);
+    tbb::parallel_for(size_t(0), std::size(views) + 1, [&](size_t k) {
+      if (k == std::size(views)) {
+        s.figures[k] = {"bones", "colour of each bone", encode_png(bone_legend(in.skeleton.tree))};
+        return;
+      }
+      const MeshRender r = render_mesh(mesh.positions, mesh.triangles, by_bone, mesh.normals, views[k].second, render);
+      s.figures[k] = {views[k].first, "", encode_png(r.image)};
+    });
+  };
 
   // 2. Removed and cut voxels, over the mesh in light grey.
-  {
-    ReportSection s;
+  auto removed_voxels = [&] {
+    ReportSection& s = sections[1];
     s.title = "Removed and cut voxels";
     s.intro = "Drawn through the surface (x-ray) over the mesh in grey.";
     const VolumeGrid& grid = in.clean.grid;
@@ -115,7 +126,9 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
         {"interior artefacts removed", &artefacts, {200, 0, 200}, front_view(),
          "seen as free space by some frame, yet unreachable from outside: now solid"},
         {"cuts", &cut, {230, 20, 20}, front_view(), "solid voxels on either side of a cut (bones 3+ apart)"}};
-    for (const Layer& l : layers) {
+    s.figures.resize(std::size(layers));
+    tbb::parallel_for(size_t(0), std::size(layers), [&](size_t k) {
+      const Layer& l = layers[k];
       RenderOptions o = render;
       o.fit_box = box_of(mesh.positions);
       if (l.mask == &ground) {  // the floor reaches beyond the toy: fit both
@@ -126,14 +139,13 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
       const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, l.view, o);
       size_t voxels = 0;
       const cv::Mat image = xray(base, grid, *l.mask, in.world_to_model, l.rgb, l.view, o, &voxels);
-      s.figures.push_back({l.title, std::to_string(voxels) + " voxels: " + l.what, encode_png(image)});
-    }
-    sections.push_back(std::move(s));
-  }
+      s.figures[k] = {l.title, std::to_string(voxels) + " voxels: " + l.what, encode_png(image)};
+    });
+  };
 
   // 3. Nodes reprojected on the annotated colour frames.
-  {
-    ReportSection s;
+  auto node_frames = [&] {
+    ReportSection& s = sections[2];
     s.title = "Nodes on the annotated frames";
     s.intro = "Rings: the clicks. Dots: the triangulated nodes projected back, with that click's "
               "reprojection error.";
@@ -144,16 +156,18 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
     for (const auto& [f, count] : clicks_per_frame) frames.push_back({-count, f});
     std::sort(frames.begin(), frames.end());
     if (frames.empty()) s.intro = "No node was clicked: every node position was given.";
-    for (size_t shown = 0; shown < frames.size() && int(shown) < options.node_frames; ++shown) {
+    const size_t shown_frames = std::min(frames.size(), size_t(std::max(0, options.node_frames)));
+    std::vector<std::optional<ReportFigure>> shown_figures(shown_frames);
+    tbb::parallel_for(size_t(0), shown_frames, [&](size_t shown) {
       const int f = frames[shown].second;
       cv::Mat rgb;
       try {
         rgb = load_color(in.scan, size_t(f));
       } catch (const std::exception& e) {
-        s.figures.push_back({"frame " + std::to_string(f), std::string("not shown: ") + e.what(), encode_png(cv::Mat(8, 8, CV_8UC3, cv::Scalar(255, 255, 255)))});
-        continue;
+        shown_figures[shown] = ReportFigure{"frame " + std::to_string(f), std::string("not shown: ") + e.what(), encode_png(cv::Mat(8, 8, CV_8UC3, cv::Scalar(255, 255, 255)))};
+        return;
       }
-      if (rgb.empty()) continue;
+      if (rgb.empty()) return;
       cv::Mat full;
       cv::cvtColor(rgb, full, cv::COLOR_RGB2BGR);
       // Clicks and reprojected nodes in the frame's pixels first, to crop the picture to
@@ -204,29 +218,29 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
         points.push_back(p);
       }
       draw_labelled_points(image, points);
-      s.figures.push_back({"frame " + std::to_string(f), std::to_string(-frames[shown].first) + " clicks",
-                           encode_png(image)});
-    }
-    sections.push_back(std::move(s));
-  }
+      shown_figures[shown] = ReportFigure{"frame " + std::to_string(f), std::to_string(-frames[shown].first) + " clicks",
+                                          encode_png(image)};
+    });
+    for (auto& figure : shown_figures)
+      if (figure) s.figures.push_back(std::move(*figure));
+  };
 
   // 4. The rig in test poses.
-  {
-    ReportSection s;
+  auto test_poses = [&] {
+    ReportSection& s = sections[3];
     s.title = "Test poses";
     s.intro = "Linear blend skinning with the exported weights; node sizes shape these deformations.";
     std::vector<RigPose> poses = {rest_pose(in.rig.joints.size())};
     poses.front().name = "rest (as scanned)";
     for (RigPose& p : named_poses(in.rig.joints)) poses.push_back(std::move(p));
-    std::vector<PosedMesh> posed;
+    std::vector<PosedMesh> posed(poses.size());
+    tbb::parallel_for(size_t(0), poses.size(), [&](size_t i) { posed[i] = pose_rig(in.rig, poses[i]); });
     Eigen::AlignedBox3d box;
-    for (const RigPose& p : poses) {
-      posed.push_back(pose_rig(in.rig, p));
-      box.extend(box_of(posed.back().positions));
-    }
+    for (const PosedMesh& p : posed) box.extend(box_of(p.positions));
     RenderOptions o = render;
     o.fit_box = box;
-    for (size_t i = 0; i < poses.size(); ++i) {
+    s.figures.resize(poses.size());
+    tbb::parallel_for(size_t(0), poses.size(), [&](size_t i) {
       MeshRender r = render_mesh(posed[i].positions, mesh.triangles, by_bone, posed[i].normals, front_view(), o);
       const std::vector<Eigen::Isometry3d> m = joint_skinning_transforms(in.rig.joints, poses[i]);
       std::vector<LabelledPoint> joints;
@@ -238,10 +252,10 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
         joints.push_back(p);
       }
       draw_labelled_points(r.image, joints);
-      s.figures.push_back({poses[i].name, "front view", encode_png(r.image)});
-    }
-    sections.push_back(std::move(s));
-  }
+      s.figures[i] = {poses[i].name, "front view", encode_png(r.image)};
+    });
+  };
+  tbb::parallel_invoke(mesh_by_bone, removed_voxels, node_frames, test_poses);
   return sections;
 }
 
