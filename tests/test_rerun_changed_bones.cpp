@@ -64,11 +64,24 @@ TEST(RerunChangedBones, OneRadiusEditRecomputesOnlyItsBones) {
   }
   EXPECT_EQ(recomputed_bones, (std::set<std::string>{"l_shoulder->l_elbow", "l_elbow->l_wrist"}));
   // Fusion and clean-up never rerun for a radius edit; the skeleton's stages do (cheap),
-  // and the model frame, whose output did not change, keeps the fusion a hit.
+  // and the model frame, whose output did not change, keeps the fusion a hit. The ground
+  // stage keys on the annotations' ground part only: it is not rerun either.
+  EXPECT_EQ(cache_of["ground"], "hit");
   EXPECT_EQ(cache_of["fuse"], "hit");
   EXPECT_EQ(cache_of["clean"], "hit");
   EXPECT_EQ(cache_of["index"], "hit");
   EXPECT_EQ(cache_of["segment"], "miss");
+
+  // A ground edit reruns the ground stage.
+  ann["ground"]["clicks"][0]["pixel"][0] = ann["ground"]["clicks"][0]["pixel"][0].get<double>() + 1.0;
+  fs::path ground_edited = dir / "ground_edited.json";
+  write_text(ground_edited, ann.dump(1));
+  nlohmann::json third = run(s, ground_edited, dir / "out3", dir / "cache");
+  for (const auto& st : third["stages"]) {
+    if (st["name"] == "ground") {
+      EXPECT_EQ(st["cache"], "miss") << st;
+    }
+  }
 }
 
 }  // namespace

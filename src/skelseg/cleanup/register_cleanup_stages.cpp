@@ -156,7 +156,7 @@ void register_cleanup_stages(StageRegistry& registry) {
   s.default_options = {{"inlier_threshold_m", g.inlier_threshold},
                        {"click_search_radius_px", l.search_radius_px},
                        {"max_ransac_iterations", g.max_ransac_iterations}};
-  s.inputs = {{"scan", artifact_type<Scan>()}, {"annotations", artifact_type<Annotations>()}};
+  s.inputs = {{"scan", artifact_type<Scan>()}, {"annotations", artifact_type<Annotations>(), "ground"}};
   s.output_type = artifact_type<GroundPlane>();
   s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
     JsonRef j(o, "config", "/ground");

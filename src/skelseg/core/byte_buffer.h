@@ -22,11 +22,15 @@ class ByteWriter {
     u64(v.size());
     append(v.data(), v.size() * sizeof(T));
   }
-  void blob(const std::string& s) {
-    u64(s.size());
-    append(s.data(), s.size());
+  void blob(const std::string& s) { blob(s.data(), s.size()); }
+  void blob(const void* data, size_t bytes) {
+    u64(bytes);
+    append(data, bytes);
   }
   std::string take() { return std::move(bytes_); }
+  // Room for `n` more bytes: a writer that knows its size copies its arrays once (a
+  // growing string copies them again at every doubling, into memory never touched yet).
+  void reserve(size_t n) { bytes_.reserve(bytes_.size() + n); }
 
  private:
   void u64(uint64_t n) { append(&n, sizeof n); }
@@ -64,6 +68,17 @@ class ByteReader {
     std::string s(n, '\0');
     take(s.data(), n);
     return s;
+  }
+  // A blob written as raw T values (blob(v.data(), v.size() * sizeof(T))), read straight
+  // into a vector; `what` is failed when its size is not a whole number of T.
+  template <class T>
+  std::vector<T> blob_array(const std::string& what) {
+    uint64_t n = u64();
+    if (n > remaining()) fail("truncated");
+    if (n % sizeof(T) != 0) fail(what);
+    std::vector<T> v(n / sizeof(T));
+    take(v.data(), n);
+    return v;
   }
   void finish() {
     if (at_ != bytes_.size()) fail("trailing bytes");

@@ -70,7 +70,7 @@ SolidIndex ArtifactTraits<SolidIndex>::deserialize(const std::string& bytes) {
 std::string ArtifactTraits<BoneField>::serialize(const BoneField& f) {
   ByteWriter w("SKFIELD1");
   w.json({{"bone", f.bone}, {"seeds", f.seeds}, {"fallback", f.fallback}});
-  w.blob(std::string(reinterpret_cast<const char*>(f.distance.data()), f.distance.size() * sizeof(float)));
+  w.blob(f.distance.data(), f.distance.size() * sizeof(float));
   return w.take();
 }
 
@@ -81,10 +81,7 @@ BoneField ArtifactTraits<BoneField>::deserialize(const std::string& bytes) {
   f.bone = h.at("bone").get<std::string>();
   f.seeds = h.at("seeds").get<int64_t>();
   f.fallback = h.at("fallback").get<bool>();
-  std::string d = r.blob();
-  if (d.size() % sizeof(float) != 0) throw InputError("cache", "", "bad bone field");
-  f.distance.resize(d.size() / sizeof(float));
-  std::memcpy(f.distance.data(), d.data(), d.size());
+  f.distance = r.blob_array<float>("bad bone field");
   r.finish();
   return f;
 }

@@ -67,4 +67,18 @@ std::string ArtifactTraits<Annotations>::digest(const Annotations& a) {
   return d.hex();
 }
 
+std::string ArtifactTraits<Annotations>::digest_for(const Annotations& a, const std::string& slice) {
+  if (slice != "ground") return digest(a);  // the fan-out of bones never reads annotations
+  Digest d;
+  d.text("annotations ground");
+  const GroundAnnotation& g = a.ground;
+  d.u64(g.clicks.size());
+  for (const Click& c : g.clicks) d.u64(uint64_t(int64_t(c.frame))).f64(c.pixel.x()).f64(c.pixel.y());
+  d.u64(g.points.size());
+  for (const Eigen::Vector3d& p : g.points) d.f64(p.x()).f64(p.y()).f64(p.z());
+  d.u64(g.plane ? 1 : 0);
+  if (g.plane) d.f64((*g.plane)[0]).f64((*g.plane)[1]).f64((*g.plane)[2]).f64((*g.plane)[3]);
+  return d.hex();
+}
+
 }  // namespace skelseg

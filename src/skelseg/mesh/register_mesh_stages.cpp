@@ -21,6 +21,8 @@ namespace skelseg {
 
 std::string ArtifactTraits<Mesh>::serialize(const Mesh& m) {
   ByteWriter w("SKMESH01");
+  w.reserve(4096 + m.positions.size() * (sizeof(Eigen::Vector3f) * 2 + 3 + 3 * sizeof(int32_t)) +
+            m.triangles.size() * sizeof(std::array<int32_t, 3>));
   w.json({{"vertices", m.positions.size()}, {"triangles", m.triangles.size()}});
   w.array(m.positions);
   w.array(m.normals);

@@ -344,7 +344,10 @@ class Runner {
       key.options = options.dump();
       key.item = item;
       for (size_t k = 0; k < inputs.size(); ++k) {
-        key.inputs.push_back(item.empty() ? inputs[k].digest() : inputs[k].digest_for(item));
+        const std::string& slice = stage.inputs[k].key_slice;
+        key.inputs.push_back(!item.empty()    ? inputs[k].digest_for(item)
+                             : slice.empty() ? inputs[k].digest()
+                                             : inputs[k].digest_for(slice));
       }
       key_hex = key.hex();
       record.key = key_hex;

@@ -33,6 +33,10 @@ namespace skelseg {
 struct StageInputSpec {
   std::string name;  // for messages and StageInputs lookups, e.g. "solid"
   std::string type;  // artifact type, e.g. "solid_volume" or collection_type("bone_distance")
+  // "" (the default): the cache key takes the input's whole digest. Else the key takes
+  // digest_for(key_slice), for a stage that reads only that part of the input (the
+  // ground stage reads only the annotations' "ground"). A per-item stage keys on its item.
+  std::string key_slice = "";
 };
 
 // The artifacts a stage receives, in declaration order, also reachable by input name.

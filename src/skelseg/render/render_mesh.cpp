@@ -115,37 +115,42 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
       (-proj.direction + 0.6 * proj.up - 0.4 * proj.right).normalized();
   const Eigen::Vector3d to_camera = -proj.direction;
 
+  // The triangle nearest the camera at each pixel; its weights are recomputed when the
+  // pixel is shaded (storing them per pixel cost more in fresh memory than recomputing).
+  std::vector<int32_t> owner(size_t(H) * W, -1);
+  // Each edge is evaluated from its lower vertex index, so two triangles sharing it get
+  // exactly opposite values: a pixel centre on the edge belongs to at least one.
+  auto edge_of = [&](int32_t i, int32_t j, const Eigen::Vector2d& p) {
+    return i < j ? edge(screen[i], screen[j], p) : -edge(screen[j], screen[i], p);
+  };
+  auto weights = [&](const std::array<int32_t, 3>& tri, double area, const Eigen::Vector2d& p) {
+    return Eigen::Vector3d(edge_of(tri[1], tri[2], p) / area, edge_of(tri[2], tri[0], p) / area,
+                           edge_of(tri[0], tri[1], p) / area);
+  };
   tbb::parallel_for(0, bands, [&](int band) {
     const int row0 = band * kBandRows, row1 = std::min(H, row0 + kBandRows);
-    std::vector<int32_t> owner(size_t(row1 - row0) * W, -1);
-    std::vector<Eigen::Vector3d> bary(owner.size());
     for (int32_t t : band_triangles[band]) {
       const auto& tri = triangles[t];
       const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
-      // Each edge is evaluated from its lower vertex index, so two triangles sharing it
-      // get exactly opposite values: a pixel centre on the edge belongs to at least one.
-      auto edge_of = [&](int32_t i, int32_t j, const Eigen::Vector2d& p) {
-        return i < j ? edge(screen[i], screen[j], p) : -edge(screen[j], screen[i], p);
-      };
-      const double area = edge(a, b, c);
-      if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
+      // The pixel centres the triangle's box holds: most triangles of a fine mesh hold
+      // none and end here.
       const int x0 = std::max(0, int(std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5)));
       const int x1 = std::min(W - 1, int(std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5)));
+      if (x0 > x1) continue;
       const int y0 = std::max(row0, int(std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5)));
       const int y1 = std::min(row1 - 1, int(std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5)));
+      if (y0 > y1) continue;
+      const double area = edge(a, b, c);
+      if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
       for (int y = y0; y <= y1; ++y) {
         float* zrow = out.depth.ptr<float>(y);
         for (int x = x0; x <= x1; ++x) {
-          const Eigen::Vector2d p(x + 0.5, y + 0.5);
-          const double w0 = edge_of(tri[1], tri[2], p) / area, w1 = edge_of(tri[2], tri[0], p) / area,
-                       w2 = edge_of(tri[0], tri[1], p) / area;
-          if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-          const float z = float(w0 * depth[tri[0]] + w1 * depth[tri[1]] + w2 * depth[tri[2]]);
+          const Eigen::Vector3d w = weights(tri, area, Eigen::Vector2d(x + 0.5, y + 0.5));
+          if (w[0] < 0 || w[1] < 0 || w[2] < 0) continue;
+          const float z = float(w[0] * depth[tri[0]] + w[1] * depth[tri[1]] + w[2] * depth[tri[2]]);
           if (!(z < zrow[x])) continue;
           zrow[x] = z;
-          const size_t i = size_t(y - row0) * W + x;
-          owner[i] = t;
-          bary[i] = Eigen::Vector3d(w0, w1, w2);
+          owner[size_t(y) * W + x] = t;
         }
       }
     }
@@ -153,11 +158,11 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
     for (int y = row0; y < row1; ++y) {
       cv::Vec3b* row = out.image.ptr<cv::Vec3b>(y);
       for (int x = 0; x < W; ++x) {
-        const size_t i = size_t(y - row0) * W + x;
-        const int32_t t = owner[i];
+        const int32_t t = owner[size_t(y) * W + x];
         if (t < 0) continue;
         const auto& tri = triangles[t];
-        const Eigen::Vector3d& w = bary[i];
+        const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
+        const Eigen::Vector3d w = weights(tri, edge(a, b, c), Eigen::Vector2d(x + 0.5, y + 0.5));
         Eigen::Vector3d normal;
         if (!normals.empty()) {
           normal = w[0] * normals[tri[0]].cast<double>() + w[1] * normals[tri[1]].cast<double>() +

@@ -19,8 +19,11 @@ std::string ArtifactTraits<Rig>::serialize(const Rig& rig) {
   nlohmann::json joints = nlohmann::json::array();
   for (const RigJoint& j : rig.joints)
     joints.push_back({{"name", j.name}, {"parent", j.parent}, {"position", json_of(j.position)}});
+  const std::string mesh = ArtifactTraits<Mesh>::serialize(rig.mesh);
+  w.reserve(4096 + 256 * rig.joints.size() + mesh.size() +
+            rig.skin.joints.size() * (sizeof(rig.skin.joints[0]) + sizeof(rig.skin.weights[0])));
   w.json({{"name", rig.name}, {"joints", joints}, {"vertices", rig.skin.joints.size()}});
-  w.blob(ArtifactTraits<Mesh>::serialize(rig.mesh));
+  w.blob(mesh);
   w.array(rig.skin.joints);
   w.array(rig.skin.weights);
   return w.take();
