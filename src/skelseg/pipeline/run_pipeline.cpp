@@ -87,6 +87,27 @@ ArtifactPtr compute_stage(const Stage& stage, const std::string& id, const Stage
   return result.output;
 }
 
+// A stage about to run reads its inputs: the deferred cache hits among them are read
+// side by side first (the segmentation after a one-bone edit reads 16 entries: 15 bone
+// fields and the solid index). An entry that fails here fails again, and is reported,
+// when the stage itself asks for it.
+void read_deferred_inputs(const StageInputs& inputs) {
+  std::vector<const Artifact*> leaves;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    if (const auto* c = dynamic_cast<const CollectionArtifact*>(&inputs[k])) {
+      for (const std::string& name : c->items()) leaves.push_back(&c->at(name));
+    } else {
+      leaves.push_back(&inputs[k]);
+    }
+  }
+  tbb::parallel_for(size_t(0), leaves.size(), [&](size_t i) {
+    try {
+      leaves[i]->resolved();
+    } catch (...) {
+    }
+  });
+}
+
 // What became of a deferred hit's read: set when its entry proved corrupt and the
 // stage was recomputed, so the run's record can say so.
 struct DeferredOutcome {
@@ -407,6 +428,7 @@ class Runner {
     }
 
     record.output_digest.clear();
+    read_deferred_inputs(inputs);
     ArtifactPtr output = compute_stage(stage, node.id, inputs, options, item, cache, key_hex, &cancelled_,
                                        settings_.memory_budget, &record.counts, &record.output_digest,
                                        writer_ ? &*writer_ : nullptr);
