@@ -27,6 +27,7 @@
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/segment/cut_edges.h"
+#include "skelseg/segment/move_cuts_to_necks.h"
 #include "skelseg/synth/toy_model.h"
 
 namespace {
@@ -103,16 +104,19 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &before);  // peak so far: grid, index, one field and its scratch
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   double best_all = std::numeric_limits<double>::infinity(), best_assign = best_all,
-         best_cut = best_all;
-  int64_t cut_pairs = 0;
+         best_cut = best_all, best_neck = best_all;
+  int64_t cut_pairs = 0, neck_moved = 0;
   const auto graph = bone_graph_distances(model.tree);
   for (int r = 0; r < repeats; ++r) {
     t0 = std::chrono::steady_clock::now();
     const auto fields = bone_distances(index, seeds);
     best_all = std::min(best_all, seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
-    const BoneAssignment a = assign_bones(fields, &index, &shapes);
+    BoneAssignment a = assign_bones(fields, &index, &shapes);
     best_assign = std::min(best_assign, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    neck_moved = move_cuts_to_necks(index, a.bone, graph, CutEdgesOptions{}.threshold).changed;
+    best_neck = std::min(best_neck, seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
     cut_pairs = cut_edges(index, a.bone, graph).cut_pairs;
     best_cut = std::min(best_cut, seconds_since(t0));
@@ -133,13 +137,13 @@ int main(int argc, char** argv) {
       "{\"tool\": \"skelseg\", \"resolution\": %d, \"girth\": %.3g, \"voxel_size\": %.9g, \"solid_voxels\": %d, "
       "\"bones\": %zu, \"index_ms\": %.2f, \"seeds_ms\": %.2f, \"one_bone_ms_1thread\": %.2f, "
       "\"one_bone_reached\": %lld, \"voxels_per_s_1thread\": %.4g, \"threads\": %d, "
-      "\"all_fields_ms\": %.2f, \"assign_ms\": %.2f, \"cut_ms\": %.2f, \"cut_pairs\": %lld, "
+      "\"all_fields_ms\": %.2f, \"assign_ms\": %.2f, \"neck_ms\": %.2f, \"neck_moved\": %lld, \"cut_ms\": %.2f, \"cut_pairs\": %lld, "
       "\"segment_ms\": %.2f, \"fields_mb\": %.2f, \"peak_rss_before_fields_mb\": %.1f, "
       "\"peak_rss_mb\": %.1f}\n",
       res, girth, grid.voxel_size, index.size(), bones.size(), index_s * 1e3, seeds_s * 1e3,
       best_one * 1e3, (long long)reached, reached / best_one, threads, best_all * 1e3,
-      best_assign * 1e3, best_cut * 1e3, (long long)cut_pairs,
-      (seeds_s + best_all + best_assign + best_cut) * 1e3,
+      best_assign * 1e3, best_neck * 1e3, (long long)neck_moved, best_cut * 1e3, (long long)cut_pairs,
+      (seeds_s + best_all + best_assign + best_neck + best_cut) * 1e3,
       double(index.size()) * bones.size() * sizeof(float) / 1048576.0, before.ru_maxrss / 1024.0,
       usage.ru_maxrss / 1024.0);
   return 0;

@@ -15,7 +15,8 @@
 // SKELSEG_CONTACTS=1 (print every far-bone pair of vertices within a voxel),
 // SKELSEG_WORST=N (print the N most frequent truth/got bone pairs, default 6),
 // SKELSEG_DUMP=PREFIX (write PREFIX<toy>.csv: model position, nearest sample's label,
-// nearest primitive's label, our label, distance to that sample, per vertex).
+// nearest primitive's label, our label, distance to that sample, world position, per
+// vertex; and PREFIX<toy>.truth.json, PREFIX<toy>.truth_surface.bin).
 // The truth is drawn dense (1e6 candidate samples, ~0.3 mm apart): with the default 6e4
 // the nearest sample's label disagreed with the nearest primitive's on 4% of vertices
 // near part boundaries, a noise floor under the 97%; now 2%.
@@ -25,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -61,6 +63,12 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
   run.world_to_model = value_of<ModelFrame>(*result.outputs.at("frame")).world_to_model;
   run.tree = pipeline.annotations.tree;
   run.truth = read_truth(s.truth);
+  if (const char* dump = std::getenv("SKELSEG_DUMP")) {  // the truth beside the dump, for offline analysis
+    const auto overwrite = std::filesystem::copy_options::overwrite_existing;
+    std::filesystem::copy_file(s.truth, std::string(dump) + run.truth.toy + ".truth.json", overwrite);
+    std::filesystem::copy_file(s.truth.parent_path() / "truth_surface.bin",
+                               std::string(dump) + run.truth.toy + ".truth_surface.bin", overwrite);
+  }
   if (std::getenv("SKELSEG_VOXELS")) {  // diagnosis: the segmentation's own accuracy
     const SolidIndex& index = value_of<SolidIndex>(*result.outputs.at("index"));
     const Segmentation& seg = value_of<Segmentation>(*result.outputs.at("segment"));
@@ -119,7 +127,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
     const int label = s < 0 ? -1 : run.truth.surface_labels[size_t(s)];
     const int mine = mesh.bone[v] < 0 ? -2 : truth_label_of_bone[size_t(mesh.bone[v])];
     correct_primitive += mine == run.truth.label_at(w);
-    if (dump) std::fprintf(dump, "%f,%f,%f,%d,%d,%d,%f\n", mesh.positions[v].x(), mesh.positions[v].y(), mesh.positions[v].z(), label, run.truth.label_at(w), mine, s < 0 ? -1.0 : (run.truth.surface_points[size_t(s)].cast<double>() - w).norm());
+    if (dump) std::fprintf(dump, "%f,%f,%f,%d,%d,%d,%f,%f,%f,%f\n", mesh.positions[v].x(), mesh.positions[v].y(), mesh.positions[v].z(), label, run.truth.label_at(w), mine, s < 0 ? -1.0 : (run.truth.surface_points[size_t(s)].cast<double>() - w).norm(), w.x(), w.y(), w.z());
     if (mine == label) {
       ++correct;
     } else if (label >= 0) {
@@ -178,12 +186,19 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   EXPECT_EQ(1 + *std::max_element(mesh.part.begin(), mesh.part.end()), 1);
   const auto graph = bone_graph_distances(run.tree);
   int64_t spanning = 0;
+  std::map<std::string, int> spanning_pairs;
   for (const auto& t : mesh.triangles)
     for (int c = 0; c < 3; ++c) {
       const int a = mesh.bone[size_t(t[c])], b = mesh.bone[size_t(t[(c + 1) % 3])];
-      if (a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= 3) ++spanning;
+      if (a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= 3) {
+        ++spanning;
+        ++spanning_pairs[run.tree.bone_name(bones[size_t(std::min(a, b))]) + " | " +
+                         run.tree.bone_name(bones[size_t(std::max(a, b))])];
+      }
     }
-  EXPECT_EQ(spanning, 0) << "triangle edges joining bones 3 or more apart";
+  std::string spanned;
+  for (const auto& [pair, n] : spanning_pairs) spanned += " " + pair + ": " + std::to_string(n) + ";";
+  EXPECT_EQ(spanning, 0) << "triangle edges joining bones 3 or more apart:" << spanned;
 
   // Where the named bone groups touched, their vertices lie within a voxel of each other
   // and still no mesh edge joins them: separate sheets.

@@ -17,6 +17,7 @@
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/segment/cut_edges.h"
+#include "skelseg/segment/move_cuts_to_necks.h"
 #include "skelseg/skeleton/bone_shape.h"
 #include "skelseg/skeleton/bone_shape_of.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
@@ -196,9 +197,10 @@ void register_distance_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "assign_and_cut";
-    s.version = 3;  // 2: fallback_bones; 3: the artifact records its cut threshold
+    s.version = 4;  // 2: fallback_bones; 3: the artifact records its cut threshold; 4: cuts moved to necks
     s.options_section = "segment";
-    s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold}};
+    s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold},
+                         {"neck_band_voxels", NeckOptions{}.band_voxels}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
                 {"skeleton", artifact_type<Skeleton3d>()},
                 {"distance", collection_type(artifact_type<BoneField>())}};
@@ -206,6 +208,8 @@ void register_distance_stages(StageRegistry& registry) {
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
       CutEdgesOptions cut_options;
       cut_options.threshold = static_cast<int>(JsonRef(o, "config", "/segment")["cut_threshold"].integer_in(1, 1000));
+      NeckOptions neck_options;
+      neck_options.band_voxels = static_cast<int>(JsonRef(o, "config", "/segment")["neck_band_voxels"].integer_in(0, 64));
       const SolidIndex& index = in.value<SolidIndex>("index");
       const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
       const CollectionArtifact& fields = in.collection("distance");
@@ -225,7 +229,14 @@ void register_distance_stages(StageRegistry& registry) {
         }
       }
       BoneAssignment assignment = assign_bones(distances, &index, &shapes);
-      CutEdges cuts = cut_edges(index, assignment.bone, bone_graph_distances(skeleton.tree), cut_options);
+      const auto graph = bone_graph_distances(skeleton.tree);
+      const NeckCounts necks = move_cuts_to_necks(index, assignment.bone, graph, cut_options.threshold, neck_options);
+      if (necks.changed > 0) {  // the counts per bone follow the moved voxels
+        std::fill(assignment.voxels_per_bone.begin(), assignment.voxels_per_bone.end(), 0);
+        for (const int32_t b : assignment.bone)
+          if (b >= 0) ++assignment.voxels_per_bone[size_t(b)];
+      }
+      CutEdges cuts = cut_edges(index, assignment.bone, graph, cut_options);
       Segmentation seg;
       seg.bone = std::move(assignment.bone);
       seg.cut_mask = std::move(cuts.cut_mask);
@@ -238,7 +249,9 @@ void register_distance_stages(StageRegistry& registry) {
       nlohmann::json counts = {{"unreachable", seg.unreachable},
                                {"adjacent_pairs", seg.adjacent_pairs},
                                {"cut_pairs", seg.cut_pairs},
-                               {"fallback_bones", seg.fallback_bones.size()}};
+                               {"fallback_bones", seg.fallback_bones.size()},
+                               {"neck_band_voxels", necks.band},
+                               {"moved_to_necks", necks.changed}};
       return StageResult{make_artifact(std::move(seg)), counts};
     };
     registry.add(std::move(s));
