@@ -88,14 +88,23 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
     }
     std::printf("voxels: all %.2f%%, shell %.2f%%\n", 100.0 * ok / all, 100.0 * shell_ok / shell);
     const Mesh& mesh = value_of<Mesh>(*result.outputs.at("mesh"));
-    int64_t same = 0, voxel_truth = 0;
+    int64_t same = 0, voxel_truth = 0, oracle = 0;
+    const skelseg::testing::NearestSurfaceSample nearest(run.truth);
+    const Eigen::Isometry3d model_to_world = run.world_to_model.inverse();
     for (size_t v = 0; v < mesh.positions.size(); ++v) {
       const int32_t sv = mesh.solid_voxel[v];
       same += seg.bone[size_t(sv)] == mesh.bone[v];
-      voxel_truth += label_of_bone[size_t(mesh.bone[v])] == run.truth.label_at(index.center_world(sv));
+      const int at_voxel = run.truth.label_at(index.center_world(sv));
+      voxel_truth += label_of_bone[size_t(mesh.bone[v])] == at_voxel;
+      const int s = nearest(model_to_world * mesh.positions[v].cast<double>());
+      oracle += s >= 0 && run.truth.surface_labels[size_t(s)] == at_voxel;
     }
-    std::printf("vertices: bone = own voxel's %.2f%%, = truth at own voxel %.2f%%\n", 100.0 * same / mesh.positions.size(),
-                100.0 * voxel_truth / mesh.positions.size());
+    // The last figure is a ceiling for any labelling that gives a vertex its voxel's bone:
+    // the truth of the vertex's own voxel (the primitive deepest at its centre) against the
+    // label the accuracy is judged by (the nearest truth surface sample's).
+    std::printf("vertices: bone = own voxel's %.2f%%, = truth at own voxel %.2f%%; truth at own voxel = "
+                "nearest sample's %.2f%%\n", 100.0 * same / mesh.positions.size(),
+                100.0 * voxel_truth / mesh.positions.size(), 100.0 * oracle / mesh.positions.size());
   }
   return run;
 }
@@ -241,16 +250,18 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   }
 }
 
-// Floors of what the pipeline reaches today (issue 4 asks 97%), a point under the
-// measured humanoid 80.6% (tilted 80.8%) and quadruped 82.5% (exact inputs, seed 7: 82.5%
-// and 87.5%). The vertex bones are re-judged by the bone shapes (relabel_by_bone_shapes.h:
-// quadruped 78.7% -> 82.5%, the neck's and tail's skin where they leave the chest and
-// rump). Most errors left are the truth's labelling of shared node spheres (a chest
-// sphere labelled spine->chest lies as much in chest->neck's hull), body voxels reached
-// through limb contacts first, and the humanoid's tapering chest whose skin by the spine
-// node the shapes give the belly's bone.
-constexpr double kHumanoidFloor = 0.795;
-constexpr double kQuadrupedFloor = 0.815;
+// Floors of what the pipeline reaches today (issue 4 asks 97%), just under the measured
+// humanoid 81.4% (tilted 80.9%) and quadruped 83.9% at seed 3. The vertex bones are
+// re-judged by the bone shapes (relabel_by_bone_shapes.h: quadruped 78.7% -> 82.5%, the
+// neck's and tail's skin where they leave the chest and rump), and the cuts between far
+// bones lie at the contacts' necks (move_cuts_to_necks.h: humanoid 80.75% -> 81.4%, the
+// belly skin around the paws). Most errors left are boundaries between nearby bones one to
+// five voxels from where the truth's overlapping primitives cross (the chest's back, the
+// thigh tops in the pelvis sphere, the neck below the head); SKELSEG_VOXELS=1 prints the
+// ceiling of giving each vertex its voxel's bone (about 95%, so 97% needs the surface
+// re-judged, not only the voxels).
+constexpr double kHumanoidFloor = 0.805;
+constexpr double kQuadrupedFloor = 0.835;
 
 SynthOptions scan_options(const std::string& toy, double tilt) {
   SynthOptions o;

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <cstdio>
+#include <set>
 
 #include "distance_solids.h"
 #include "skelseg/distance/fast_marching.h"
@@ -80,6 +82,52 @@ TEST(MoveCutsToNecks, BodyRimGoesBackToTheBody) {
     if (std::abs(centre(c.index, int32_t(s)).x() - 26.5) > 9) {
       EXPECT_EQ(bone[s], c.truth[s]);
     }
+}
+
+// The mesher groups a Kuhn tetrahedron's corners through bones near each other, so a
+// tetrahedron holding bones a, b, c with a far from c but b near both would let a
+// triangle join a and c. The body's upper half is given a third bone, near both the body
+// (1) and the limb (2), the body 3 from the limb: every change that would make such a
+// tetrahedron is undone, so none is left that was not there before.
+std::set<std::array<int, 4>> chained_tetrahedra(const SolidIndex& index, const std::vector<int32_t>& bone,
+                                                const std::vector<std::vector<int>>& graph) {
+  static constexpr int kKuhn[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+  auto far = [&](int a, int b) { return a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= 3; };
+  std::set<std::array<int, 4>> out;
+  const Eigen::Vector3i dims = index.grid.dims;
+  for (int k = 0; k + 1 < dims.z(); ++k)
+    for (int j = 0; j + 1 < dims.y(); ++j)
+      for (int i = 0; i + 1 < dims.x(); ++i) {
+        int at[8];
+        for (int c = 0; c < 8; ++c) {
+          const int32_t u = index.find(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+          at[c] = u >= 0 ? bone[size_t(u)] : -1;
+        }
+        for (int t = 0; t < 6; ++t)
+          for (int a = 0; a < 4; ++a)
+            for (int c = 0; c < 4; ++c)
+              for (int b = 0; b < 4; ++b)
+                if (far(at[kKuhn[t][a]], at[kKuhn[t][c]]) && at[kKuhn[t][b]] >= 0 &&
+                    !far(at[kKuhn[t][a]], at[kKuhn[t][b]]) && !far(at[kKuhn[t][b]], at[kKuhn[t][c]]))
+                  out.insert({i, j, k, t});
+      }
+  return out;
+}
+
+TEST(MoveCutsToNecks, NoNewTetrahedronChainsFarBones) {
+  const Contact c = make_contact();
+  std::vector<int32_t> bone = assign_bones(c.distances).bone;
+  for (int32_t s = 0; s < c.index.size(); ++s)
+    if (bone[size_t(s)] == 0 && centre(c.index, s).y() > 16) bone[size_t(s)] = 2;
+  const std::vector<std::vector<int>> graph = {{0, 3, 1}, {3, 0, 2}, {1, 2, 0}};
+  const auto before = chained_tetrahedra(c.index, bone, graph);
+  const NeckCounts counts = move_cuts_to_necks(c.index, bone, graph, 3);
+  const auto after = chained_tetrahedra(c.index, bone, graph);
+  std::printf("%lld moved, %lld undone; chained tetrahedra %zu before, %zu after\n", (long long)counts.changed,
+              (long long)counts.reverted, before.size(), after.size());
+  EXPECT_GT(counts.changed, 20);
+  EXPECT_GT(counts.reverted, 0);
+  for (const auto& t : after) EXPECT_TRUE(before.count(t)) << "new chain at cube " << t[0] << " " << t[1] << " " << t[2];
 }
 
 TEST(MoveCutsToNecks, NearbyBonesAndBandZeroAreLeftAlone) {

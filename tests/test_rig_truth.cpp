@@ -171,12 +171,13 @@ TEST_P(RigTruth, WeightsFollowTheTruthAndRealReadersAgree) {
   const std::string toy = GetParam();
   ScratchDir dir("rig-" + toy);
   const RigRun run = rig_of_synth(toy, dir.path());
-  // Floors of what the pipeline reaches today; issue 5 asks 95% dominant joints and 0.9
+  // Floors just under what the pipeline reaches today (dominant joint humanoid 80.2%,
+  // quadruped 71.0%; deep limb 68.4%, 69.6%); issue 5 asks 95% dominant joints and 0.9
   // on the limb for every deep limb vertex. The losses: the bone labels behind the weights
   // (tests/test_mesh_truth.cpp, about 80%), and the generator's pelvis sphere (3.5 cm,
   // wider than the body around it) that seeds the pelvis bones inside the thighs, so mid
   // thigh vertices go to the pelvis joint (SKELSEG_DEEP=1 prints the failing groups).
-  check_truth(run, toy == "humanoid" ? 0.77 : 0.69, 0.65);
+  check_truth(run, toy == "humanoid" ? 0.795 : 0.70, 0.68);
 
   const fs::path glb = dir / (run.rig.name + ".glb"), fbx = dir / (run.rig.name + ".fbx");
   write_gltf(run.rig, glb.string());

@@ -1,6 +1,8 @@
 #include "skelseg/segment/move_cuts_to_necks.h"
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -58,33 +60,41 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
   // each voxel keeps the surface point its depth is measured to.
   const float cap = float(reach + 1);
   std::vector<float> depth(size_t(n), cap);
-  std::vector<Eigen::Vector3f> source(static_cast<size_t>(n));
-  using Item = std::pair<float, int32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> near_first;
+  std::vector<Eigen::Vector3f> source(static_cast<size_t>(n)), at(static_cast<size_t>(n));
+  for (const int32_t s : region) at[size_t(s)] = index.voxel(s).cast<float>();
+  // Nearest first by a bucket queue (1/16 voxel wide): the propagation is approximate
+  // anyway, and a heap cost a third of the pass.
+  constexpr float kBucketsPerVoxel = 16;
+  std::vector<std::vector<int32_t>> buckets(size_t(cap * kBucketsPerVoxel) + 1);
+  auto bucket_of = [&](float d) { return size_t(d * kBucketsPerVoxel); };
+  std::vector<int16_t> queued_in(size_t(n), -1);  // the bucket a voxel was last queued in
   for (const int32_t s : region) {
-    const Eigen::Vector3f c = index.voxel(s).cast<float>();
     for (int d = 0; d < 6; ++d) {
       if (index.neighbours[size_t(s)][size_t(d)] >= 0) continue;
-      Eigen::Vector3f face = c;
+      Eigen::Vector3f face = at[size_t(s)];
       face[d / 2] += (d & 1) ? 0.5f : -0.5f;
       depth[size_t(s)] = 0.5f, source[size_t(s)] = face;
-      near_first.push({0.5f, s});
+      buckets[bucket_of(0.5f)].push_back(s);
+      queued_in[size_t(s)] = int16_t(bucket_of(0.5f));
       break;
     }
   }
-  while (!near_first.empty()) {
-    const auto [d, s] = near_first.top();
-    near_first.pop();
-    if (d > depth[size_t(s)]) continue;
-    for (const int32_t u : index.neighbours[size_t(s)]) {
-      if (u < 0 || steps[size_t(u)] < 0) continue;
-      const float du = (index.voxel(u).cast<float>() - source[size_t(s)]).norm();
-      if (du < depth[size_t(u)] && du < cap) {
-        depth[size_t(u)] = du, source[size_t(u)] = source[size_t(s)];
-        near_first.push({du, u});
+  for (size_t b = 0; b < buckets.size(); ++b)
+    for (size_t i = 0; i < buckets[b].size(); ++i) {
+      const int32_t s = buckets[b][i];
+      if (queued_in[size_t(s)] != int16_t(b)) continue;  // queued again since
+      for (const int32_t u : index.neighbours[size_t(s)]) {
+        if (u < 0 || steps[size_t(u)] < 0) continue;
+        const float du = (at[size_t(u)] - source[size_t(s)]).norm();
+        if (du < depth[size_t(u)] && du < cap) {
+          // Vector propagation can come out nearer than the voxel it came from: such a
+          // voxel goes into the current bucket, never behind it.
+          const size_t bu = std::max(bucket_of(du), b);
+          depth[size_t(u)] = du, source[size_t(u)] = source[size_t(s)];
+          buckets[bu].push_back(u), queued_in[size_t(u)] = int16_t(bu);
+        }
       }
     }
-  }
 
   // Flood the band from the voxels around it, deepest first (Meyer's watershed: a voxel
   // is claimed by the first flood to reach it; equal depths in the order reached).
@@ -125,39 +135,87 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
   // x = 1, y = 2, z = 4) keeps a tetrahedron's corners together when their bones chain
   // through nearby ones (a, b near, b, c near, a, c far: one group), so a triangle could
   // then join a and c. A change that makes such a tetrahedron anywhere around it goes back
-  // (repeated until none does); tetrahedra like that which were there before stay.
+  // (and the changes around it are judged again); tetrahedra like that which were there
+  // before stay.
   static constexpr int kKuhn[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
                                       {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
-  constexpr int32_t kOutside = -2;  // not solid (an unreachable voxel is -1); never far
-  auto cube_chains_far_bones = [&](const Eigen::Vector3i& corner) {
-    int32_t at[8];
-    for (int c = 0; c < 8; ++c) {
-      const int32_t u = index.find(corner.x() + (c & 1), corner.y() + ((c >> 1) & 1), corner.z() + (c >> 2));
-      at[c] = u >= 0 ? bone[size_t(u)] : kOutside;
-    }
-    for (const auto& tet : kKuhn) {
-      for (int i = 0; i < 4; ++i)
-        for (int k = 0; k < 4; ++k) {
-          if (!far(at[tet[i]], at[tet[k]])) continue;
-          for (int j = 0; j < 4; ++j)
-            if (at[tet[j]] >= 0 && !far(at[tet[i]], at[tet[j]]) && !far(at[tet[j]], at[tet[k]])) return true;
+  // The 3x3x3 block around a voxel (solid ids, -1 outside), walked along the 6-neighbour
+  // links (any axis order that stays in the solid), else looked up.
+  auto block_of = [&](int32_t s, std::array<int32_t, 27>& block) {
+    const Eigen::Vector3i v = index.voxel(s);
+    for (int q = 0; q < 27; ++q) {
+      const int delta[3] = {q % 3 - 1, (q / 3) % 3 - 1, q / 9 - 1};
+      int32_t found = -1;
+      static constexpr int kOrders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+      for (const auto& order : kOrders) {
+        int32_t u = s;
+        for (int a = 0; a < 3 && u >= 0; ++a)
+          if (delta[order[a]] != 0) u = index.neighbours[size_t(u)][size_t(2 * order[a] + (delta[order[a]] > 0))];
+        if (u >= 0) {
+          found = u;
+          break;
         }
+      }
+      // Every path left the solid: the voxel may still be solid (a diagonal across a notch).
+      if (found < 0 && (delta[0] != 0) + (delta[1] != 0) + (delta[2] != 0) > 1)
+        found = index.find(v.x() + delta[0], v.y() + delta[1], v.z() + delta[2]);
+      block[size_t(q)] = found;
+    }
+  };
+  constexpr int32_t kOutside = -2;  // not solid (an unreachable voxel is -1); never far
+  // Whether a tetrahedron of any of the 8 cubes holding the block's centre chains far bones.
+  auto chains_far_bones = [&](const std::array<int32_t, 27>& block) {
+    int32_t at[27];
+    for (int q = 0; q < 27; ++q) at[q] = block[size_t(q)] >= 0 ? bone[size_t(block[size_t(q)])] : kOutside;
+    // Quick exit: no three bones of the block chain at all (nearly every voxel).
+    int32_t distinct[27];
+    int count = 0;
+    for (int q = 0; q < 27; ++q) {
+      if (at[q] < 0) continue;
+      bool seen = false;
+      for (int i = 0; i < count && !seen; ++i) seen = distinct[i] == at[q];
+      if (!seen) distinct[count++] = at[q];
+    }
+    bool any = false;
+    for (int i = 0; i < count && !any; ++i)
+      for (int k = 0; k < count && !any; ++k) {
+        if (!far(distinct[i], distinct[k])) continue;
+        for (int j = 0; j < count && !any; ++j)
+          any = !far(distinct[i], distinct[j]) && !far(distinct[j], distinct[k]);
+      }
+    if (!any) return false;
+    for (int cube = 0; cube < 8; ++cube) {  // cube corner 0 at the centre minus these bits
+      const int base[3] = {1 - (cube & 1), 1 - ((cube >> 1) & 1), 1 - (cube >> 2)};
+      int32_t c8[8];
+      for (int c = 0; c < 8; ++c)
+        c8[c] = at[(base[0] + (c & 1)) + 3 * (base[1] + ((c >> 1) & 1)) + 9 * (base[2] + (c >> 2))];
+      for (const auto& tet : kKuhn)
+        for (int i = 0; i < 4; ++i)
+          for (int k = 0; k < 4; ++k) {
+            if (!far(c8[tet[i]], c8[tet[k]])) continue;
+            for (int j = 0; j < 4; ++j)
+              if (c8[tet[j]] >= 0 && !far(c8[tet[i]], c8[tet[j]]) && !far(c8[tet[j]], c8[tet[k]])) return true;
+          }
     }
     return false;
   };
-  std::vector<uint8_t> kept(changed.size(), 1);
-  for (bool reverted = true; reverted;) {
-    reverted = false;
-    for (size_t c = 0; c < changed.size(); ++c) {
-      if (!kept[c]) continue;
-      const Eigen::Vector3i v = index.voxel(changed[c]);
-      bool bad = false;
-      for (int corner = 0; corner < 8 && !bad; ++corner)
-        bad = cube_chains_far_bones(v - Eigen::Vector3i(corner & 1, (corner >> 1) & 1, corner >> 2));
-      if (!bad) continue;
-      bone[size_t(changed[c])] = old_bone[c];
-      kept[c] = 0, reverted = true;
-      ++counts.reverted;
+  std::vector<std::array<int32_t, 27>> blocks(changed.size());
+  std::vector<int32_t> changed_at(size_t(n), -1);
+  for (size_t c = 0; c < changed.size(); ++c) block_of(changed[c], blocks[c]), changed_at[size_t(changed[c])] = int32_t(c);
+  std::vector<uint8_t> kept(changed.size(), 1), queued(changed.size(), 1);
+  std::vector<int32_t> work(changed.size());
+  for (size_t c = 0; c < changed.size(); ++c) work[c] = int32_t(c);
+  while (!work.empty()) {  // a revert re-examines the changed voxels around it
+    const int32_t c = work.back();
+    work.pop_back();
+    queued[size_t(c)] = 0;
+    if (!kept[size_t(c)] || !chains_far_bones(blocks[size_t(c)])) continue;
+    bone[size_t(changed[size_t(c)])] = old_bone[size_t(c)];
+    kept[size_t(c)] = 0;
+    ++counts.reverted;
+    for (const int32_t u : blocks[size_t(c)]) {
+      const int32_t d = u >= 0 ? changed_at[size_t(u)] : -1;
+      if (d >= 0 && kept[size_t(d)] && !queued[size_t(d)]) queued[size_t(d)] = 1, work.push_back(d);
     }
   }
   for (const uint8_t k : kept) counts.changed += k;

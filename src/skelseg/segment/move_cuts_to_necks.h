@@ -27,6 +27,13 @@
 // b, b near c, a far from c), and a triangle could then join a and c; a change that makes
 // such a tetrahedron is undone.
 //
+// Measured (test_mesh_truth, noisy inputs, seeds 1-10; band 4): humanoid label accuracy
+// +0.7 to +2.7 points (mean 80.1% -> 81.8%; seed 3: 80.75% -> 81.41%), the 30-degree
+// tilted world likewise (80.2% -> 81.7%), quadruped -0.2 to +0.5 (82.65% -> 82.69%:
+// its legs touch their mirror images, whose seeds already split the contact midway).
+// Without the tetrahedron check the humanoid gained another 0.5-0.9 point, but quadruped
+// seeds 4 and 7 had 8 and 14 triangle edges across cuts.
+//
 // In : the solid index, each solid voxel's bone (assign_bones; -1 never changes and
 //      never floods), the bone graph distances (bone_graph_distances; -1 = infinitely
 //      far), the cut threshold (>= 1), options.
