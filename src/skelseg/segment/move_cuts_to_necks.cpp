@@ -30,10 +30,12 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
 
   NeckCounts counts;
   // Steps from the far pairs (breadth first over solid voxels), up to twice the band:
-  // the band, and around it the region the depth is computed in.
+  // the band, and around it the region the depth is computed in. Per-voxel scratch is
+  // kept per region voxel (slot), so the pass's memory follows the contacts, not the solid.
   const int band = options.band_voxels, reach = 2 * band;
-  std::vector<int16_t> steps(size_t(n), -1);
-  std::vector<int32_t> frontier;
+  std::vector<int32_t> slot(size_t(n), -1);  // position in region, -1 outside it
+  std::vector<int32_t> region, frontier;
+  std::vector<int16_t> steps;                // per slot
   for (int32_t s = 0; s < n; ++s) {
     if (bone[size_t(s)] < 0) continue;
     bool is_far = false;
@@ -44,53 +46,55 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
         counts.far_pairs += d & 1;
       }
     }
-    if (is_far) steps[size_t(s)] = 0, frontier.push_back(s);
+    if (is_far) slot[size_t(s)] = int32_t(region.size()), region.push_back(s), steps.push_back(0), frontier.push_back(s);
   }
   if (frontier.empty() || band == 0) return counts;
-  std::vector<int32_t> region = frontier;  // every voxel with steps >= 0
   for (int k = 1; k <= reach; ++k) {
     std::vector<int32_t> next;
     for (const int32_t s : frontier)
       for (const int32_t u : index.neighbours[size_t(s)])
-        if (u >= 0 && steps[size_t(u)] < 0) steps[size_t(u)] = int16_t(k), next.push_back(u), region.push_back(u);
+        if (u >= 0 && slot[size_t(u)] < 0)
+          slot[size_t(u)] = int32_t(region.size()), region.push_back(u), steps.push_back(int16_t(k)), next.push_back(u);
     frontier.swap(next);
   }
 
   // Depth in voxels by vector propagation from the outside faces of the region's voxels:
   // each voxel keeps the surface point its depth is measured to.
   const float cap = float(reach + 1);
-  std::vector<float> depth(size_t(n), cap);
-  std::vector<Eigen::Vector3f> source(static_cast<size_t>(n)), at(static_cast<size_t>(n));
-  for (const int32_t s : region) at[size_t(s)] = index.voxel(s).cast<float>();
+  const size_t m = region.size();
+  std::vector<float> depth(m, cap);  // per slot, as every array below
+  std::vector<Eigen::Vector3f> source(m), at(m);
+  for (size_t r = 0; r < m; ++r) at[r] = index.voxel(region[r]).cast<float>();
   // Nearest first by a bucket queue (1/16 voxel wide): the propagation is approximate
   // anyway, and a heap cost a third of the pass.
   constexpr float kBucketsPerVoxel = 16;
   std::vector<std::vector<int32_t>> buckets(size_t(cap * kBucketsPerVoxel) + 1);
   auto bucket_of = [&](float d) { return size_t(d * kBucketsPerVoxel); };
-  std::vector<int16_t> queued_in(size_t(n), -1);  // the bucket a voxel was last queued in
-  for (const int32_t s : region) {
+  std::vector<int16_t> queued_in(m, -1);  // the bucket a voxel was last queued in
+  for (size_t r = 0; r < m; ++r) {
     for (int d = 0; d < 6; ++d) {
-      if (index.neighbours[size_t(s)][size_t(d)] >= 0) continue;
-      Eigen::Vector3f face = at[size_t(s)];
+      if (index.neighbours[size_t(region[r])][size_t(d)] >= 0) continue;
+      Eigen::Vector3f face = at[r];
       face[d / 2] += (d & 1) ? 0.5f : -0.5f;
-      depth[size_t(s)] = 0.5f, source[size_t(s)] = face;
-      buckets[bucket_of(0.5f)].push_back(s);
-      queued_in[size_t(s)] = int16_t(bucket_of(0.5f));
+      depth[r] = 0.5f, source[r] = face;
+      buckets[bucket_of(0.5f)].push_back(int32_t(r));
+      queued_in[r] = int16_t(bucket_of(0.5f));
       break;
     }
   }
   for (size_t b = 0; b < buckets.size(); ++b)
     for (size_t i = 0; i < buckets[b].size(); ++i) {
-      const int32_t s = buckets[b][i];
-      if (queued_in[size_t(s)] != int16_t(b)) continue;  // queued again since
-      for (const int32_t u : index.neighbours[size_t(s)]) {
-        if (u < 0 || steps[size_t(u)] < 0) continue;
-        const float du = (at[size_t(u)] - source[size_t(s)]).norm();
+      const int32_t r = buckets[b][i];
+      if (queued_in[size_t(r)] != int16_t(b)) continue;  // queued again since
+      for (const int32_t v : index.neighbours[size_t(region[size_t(r)])]) {
+        const int32_t u = v >= 0 ? slot[size_t(v)] : -1;
+        if (u < 0) continue;
+        const float du = (at[size_t(u)] - source[size_t(r)]).norm();
         if (du < depth[size_t(u)] && du < cap) {
           // Vector propagation can come out nearer than the voxel it came from: such a
           // voxel goes into the current bucket, never behind it.
           const size_t bu = std::max(bucket_of(du), b);
-          depth[size_t(u)] = du, source[size_t(u)] = source[size_t(s)];
+          depth[size_t(u)] = du, source[size_t(u)] = source[size_t(r)];
           buckets[bu].push_back(u), queued_in[size_t(u)] = int16_t(bu);
         }
       }
@@ -98,8 +102,11 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
 
   // Flood the band from the voxels around it, deepest first (Meyer's watershed: a voxel
   // is claimed by the first flood to reach it; equal depths in the order reached).
-  auto in_band = [&](int32_t s) { return steps[size_t(s)] >= 0 && steps[size_t(s)] <= band && bone[size_t(s)] >= 0; };
-  std::vector<int32_t> flood(size_t(n), -1);
+  auto in_band = [&](int32_t s) {
+    const int32_t r = slot[size_t(s)];
+    return r >= 0 && steps[size_t(r)] <= band && bone[size_t(s)] >= 0;
+  };
+  std::vector<int32_t> flood(m, -1);  // per slot
   using Wave = std::tuple<float, int64_t, int32_t>;  // depth, -order, voxel
   std::priority_queue<Wave> deep_first;
   int64_t order = 0;
@@ -112,23 +119,25 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
     bool touches = false;
     for (const int32_t u : index.neighbours[size_t(s)]) touches |= u >= 0 && in_band(u);
     if (!touches) continue;
-    flood[size_t(s)] = bone[size_t(s)];
-    deep_first.push({depth[size_t(s)], -order++, s});
+    flood[size_t(slot[size_t(s)])] = bone[size_t(s)];
+    deep_first.push({depth[size_t(slot[size_t(s)])], -order++, s});
   }
   while (!deep_first.empty()) {
     const int32_t s = std::get<2>(deep_first.top());
     deep_first.pop();
     for (const int32_t u : index.neighbours[size_t(s)]) {
-      if (u < 0 || !in_band(u) || flood[size_t(u)] >= 0) continue;
-      flood[size_t(u)] = flood[size_t(s)];
-      deep_first.push({depth[size_t(u)], -order++, u});
+      if (u < 0 || !in_band(u) || flood[size_t(slot[size_t(u)])] >= 0) continue;
+      flood[size_t(slot[size_t(u)])] = flood[size_t(slot[size_t(s)])];
+      deep_first.push({depth[size_t(slot[size_t(u)])], -order++, u});
     }
   }
   std::vector<int32_t> changed, old_bone;
   for (const int32_t s : region) {
-    if (!in_band(s) || flood[size_t(s)] < 0 || !far(flood[size_t(s)], bone[size_t(s)])) continue;
+    if (!in_band(s)) continue;
+    const int32_t f = flood[size_t(slot[size_t(s)])];
+    if (f < 0 || !far(f, bone[size_t(s)])) continue;
     changed.push_back(s), old_bone.push_back(bone[size_t(s)]);
-    bone[size_t(s)] = flood[size_t(s)];
+    bone[size_t(s)] = f;
   }
 
   // The mesher (mesh_with_cuts: the six Kuhn tetrahedra of each cube, corners as bit sets
@@ -200,8 +209,9 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
     return false;
   };
   std::vector<std::array<int32_t, 27>> blocks(changed.size());
-  std::vector<int32_t> changed_at(size_t(n), -1);
-  for (size_t c = 0; c < changed.size(); ++c) block_of(changed[c], blocks[c]), changed_at[size_t(changed[c])] = int32_t(c);
+  std::vector<int32_t> changed_at(m, -1);  // per slot
+  for (size_t c = 0; c < changed.size(); ++c)
+    block_of(changed[c], blocks[c]), changed_at[size_t(slot[size_t(changed[c])])] = int32_t(c);
   std::vector<uint8_t> kept(changed.size(), 1), queued(changed.size(), 1);
   std::vector<int32_t> work(changed.size());
   for (size_t c = 0; c < changed.size(); ++c) work[c] = int32_t(c);
@@ -214,7 +224,7 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
     kept[size_t(c)] = 0;
     ++counts.reverted;
     for (const int32_t u : blocks[size_t(c)]) {
-      const int32_t d = u >= 0 ? changed_at[size_t(u)] : -1;
+      const int32_t d = u >= 0 && slot[size_t(u)] >= 0 ? changed_at[size_t(slot[size_t(u)])] : -1;
       if (d >= 0 && kept[size_t(d)] && !queued[size_t(d)]) queued[size_t(d)] = 1, work.push_back(d);
     }
   }
