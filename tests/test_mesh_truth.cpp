@@ -15,7 +15,8 @@
 // SKELSEG_CONTACTS=1 (print every far-bone pair of vertices within a voxel),
 // SKELSEG_WORST=N (print the N most frequent truth/got bone pairs, default 6),
 // SKELSEG_DUMP=PREFIX (write PREFIX<toy>.csv: model position, nearest sample's label,
-// nearest primitive's label, our label, distance to that sample, per vertex).
+// nearest primitive's label, our label, distance to that sample, world position, per
+// vertex; and PREFIX<toy>.truth.json, PREFIX<toy>.truth_surface.bin).
 // The truth is drawn dense (1e6 candidate samples, ~0.3 mm apart): with the default 6e4
 // the nearest sample's label disagreed with the nearest primitive's on 4% of vertices
 // near part boundaries, a noise floor under the issue's 97%; now 2%.
@@ -25,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -61,6 +63,12 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
   run.world_to_model = value_of<ModelFrame>(*result.outputs.at("frame")).world_to_model;
   run.tree = pipeline.annotations.tree;
   run.truth = read_truth(s.truth);
+  if (const char* dump = std::getenv("SKELSEG_DUMP")) {  // the truth beside the dump, for offline analysis
+    const auto overwrite = std::filesystem::copy_options::overwrite_existing;
+    std::filesystem::copy_file(s.truth, std::string(dump) + run.truth.toy + ".truth.json", overwrite);
+    std::filesystem::copy_file(s.truth.parent_path() / "truth_surface.bin",
+                               std::string(dump) + run.truth.toy + ".truth_surface.bin", overwrite);
+  }
   if (std::getenv("SKELSEG_VOXELS")) {  // diagnosis: the segmentation's own accuracy
     const SolidIndex& index = value_of<SolidIndex>(*result.outputs.at("index"));
     const Segmentation& seg = value_of<Segmentation>(*result.outputs.at("segment"));
@@ -80,14 +88,23 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
     }
     std::printf("voxels: all %.2f%%, shell %.2f%%\n", 100.0 * ok / all, 100.0 * shell_ok / shell);
     const Mesh& mesh = value_of<Mesh>(*result.outputs.at("mesh"));
-    int64_t same = 0, voxel_truth = 0;
+    int64_t same = 0, voxel_truth = 0, oracle = 0;
+    const skelseg::testing::NearestSurfaceSample nearest(run.truth);
+    const Eigen::Isometry3d model_to_world = run.world_to_model.inverse();
     for (size_t v = 0; v < mesh.positions.size(); ++v) {
       const int32_t sv = mesh.solid_voxel[v];
       same += seg.bone[size_t(sv)] == mesh.bone[v];
-      voxel_truth += label_of_bone[size_t(mesh.bone[v])] == run.truth.label_at(index.center_world(sv));
+      const int at_voxel = run.truth.label_at(index.center_world(sv));
+      voxel_truth += label_of_bone[size_t(mesh.bone[v])] == at_voxel;
+      const int s = nearest(model_to_world * mesh.positions[v].cast<double>());
+      oracle += s >= 0 && run.truth.surface_labels[size_t(s)] == at_voxel;
     }
-    std::printf("vertices: bone = own voxel's %.2f%%, = truth at own voxel %.2f%%\n", 100.0 * same / mesh.positions.size(),
-                100.0 * voxel_truth / mesh.positions.size());
+    // The last figure is a ceiling for any labelling that gives a vertex its voxel's bone:
+    // the truth of the vertex's own voxel (the primitive deepest at its centre) against the
+    // label the accuracy is judged by (the nearest truth surface sample's).
+    std::printf("vertices: bone = own voxel's %.2f%%, = truth at own voxel %.2f%%; truth at own voxel = "
+                "nearest sample's %.2f%%\n", 100.0 * same / mesh.positions.size(),
+                100.0 * voxel_truth / mesh.positions.size(), 100.0 * oracle / mesh.positions.size());
   }
   return run;
 }
@@ -119,7 +136,7 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
     const int label = s < 0 ? -1 : run.truth.surface_labels[size_t(s)];
     const int mine = mesh.bone[v] < 0 ? -2 : truth_label_of_bone[size_t(mesh.bone[v])];
     correct_primitive += mine == run.truth.label_at(w);
-    if (dump) std::fprintf(dump, "%f,%f,%f,%d,%d,%d,%f\n", mesh.positions[v].x(), mesh.positions[v].y(), mesh.positions[v].z(), label, run.truth.label_at(w), mine, s < 0 ? -1.0 : (run.truth.surface_points[size_t(s)].cast<double>() - w).norm());
+    if (dump) std::fprintf(dump, "%f,%f,%f,%d,%d,%d,%f,%f,%f,%f\n", mesh.positions[v].x(), mesh.positions[v].y(), mesh.positions[v].z(), label, run.truth.label_at(w), mine, s < 0 ? -1.0 : (run.truth.surface_points[size_t(s)].cast<double>() - w).norm(), w.x(), w.y(), w.z());
     if (mine == label) {
       ++correct;
     } else if (label >= 0) {
@@ -178,12 +195,19 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   EXPECT_EQ(1 + *std::max_element(mesh.part.begin(), mesh.part.end()), 1);
   const auto graph = bone_graph_distances(run.tree);
   int64_t spanning = 0;
+  std::map<std::string, int> spanning_pairs;
   for (const auto& t : mesh.triangles)
     for (int c = 0; c < 3; ++c) {
       const int a = mesh.bone[size_t(t[c])], b = mesh.bone[size_t(t[(c + 1) % 3])];
-      if (a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= 3) ++spanning;
+      if (a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= 3) {
+        ++spanning;
+        ++spanning_pairs[run.tree.bone_name(bones[size_t(std::min(a, b))]) + " | " +
+                         run.tree.bone_name(bones[size_t(std::max(a, b))])];
+      }
     }
-  EXPECT_EQ(spanning, 0) << "triangle edges joining bones 3 or more apart";
+  std::string spanned;
+  for (const auto& [pair, n] : spanning_pairs) spanned += " " + pair + ": " + std::to_string(n) + ";";
+  EXPECT_EQ(spanning, 0) << "triangle edges joining bones 3 or more apart:" << spanned;
 
   // Where the named bone groups touched, their vertices lie within a voxel of each other
   // and still no mesh edge joins them: separate sheets.
@@ -226,16 +250,18 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   }
 }
 
-// Floors of what the pipeline reaches today (issue 4 asks 97%), a point under the
-// measured humanoid 80.6% (tilted 80.8%) and quadruped 82.5% (exact inputs, seed 7: 82.5%
-// and 87.5%). The vertex bones are re-judged by the bone shapes (relabel_by_bone_shapes.h:
-// quadruped 78.7% -> 82.5%, the neck's and tail's skin where they leave the chest and
-// rump). Most errors left are the truth's labelling of shared node spheres (a chest
-// sphere labelled spine->chest lies as much in chest->neck's hull), body voxels reached
-// through limb contacts first, and the humanoid's tapering chest whose skin by the spine
-// node the shapes give the belly's bone.
-constexpr double kHumanoidFloor = 0.795;
-constexpr double kQuadrupedFloor = 0.815;
+// Floors of what the pipeline reaches today (issue 4 asks 97%), just under the measured
+// humanoid 81.4% (tilted 80.9%) and quadruped 83.9% at seed 3. The vertex bones are
+// re-judged by the bone shapes (relabel_by_bone_shapes.h: quadruped 78.7% -> 82.5%, the
+// neck's and tail's skin where they leave the chest and rump), and the cuts between far
+// bones lie at the contacts' necks (move_cuts_to_necks.h: humanoid 80.75% -> 81.4%, the
+// belly skin around the paws). Most errors left are boundaries between nearby bones one to
+// five voxels from where the truth's overlapping primitives cross (the chest's back, the
+// thigh tops in the pelvis sphere, the neck below the head); SKELSEG_VOXELS=1 prints the
+// ceiling of giving each vertex its voxel's bone (about 95%, so 97% needs the surface
+// re-judged, not only the voxels).
+constexpr double kHumanoidFloor = 0.805;
+constexpr double kQuadrupedFloor = 0.835;
 
 SynthOptions scan_options(const std::string& toy, double tilt) {
   SynthOptions o;
