@@ -52,9 +52,11 @@ std::vector<BeforeAfterView> render_before_after(const Rig& baseline, const Rig&
 
   std::vector<BeforeAfterView> out;
   const std::pair<const char*, RenderView> views[] = {{"front", front_view()}, {"side", side_view()}, {"top", top_view()}};
-  for (const auto& [name, view] : views) {
+  for (const auto& named : views) {
+    // Not a structured binding: C++17 lets no lambda capture one (clang rejects it).
+    const RenderView& view = named.second;
     BeforeAfterView v;
-    v.view = name;
+    v.view = named.first;
     auto png = [&](const Rig& rig, const std::vector<std::array<uint8_t, 3>>& colors) {
       if (rig.mesh.triangles.empty()) return std::string();
       return encode_png(render_mesh(rig.mesh.positions, rig.mesh.triangles, colors, rig.mesh.normals, view, options).image);
