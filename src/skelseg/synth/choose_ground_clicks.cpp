@@ -37,8 +37,9 @@ std::vector<Click> choose_ground_clicks(const RenderedView& view, const cv::Mat&
     if (!apart) continue;
     Click k;
     k.frame = frame;
-    k.pixel = c.cast<double>() +
-              noise_px * Eigen::Vector2d(rng.normal_truncated(3.0), rng.normal_truncated(3.0));
+    // Drawn y first (gcc's order of the former call's arguments; see ring_cameras.cpp).
+    const double noise_y = rng.normal_truncated(3.0), noise_x = rng.normal_truncated(3.0);
+    k.pixel = c.cast<double>() + noise_px * Eigen::Vector2d(noise_x, noise_y);
     clicks.push_back(k);
   }
   return clicks;

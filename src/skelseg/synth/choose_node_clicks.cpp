@@ -50,7 +50,9 @@ std::vector<std::vector<Click>> choose_node_clicks(const ToyModel& model,
       if (best < 0) throw InternalError("synth: node " + model.tree.names[n] + " is in no view");
       Click c;
       c.frame = best;
-      c.pixel = best_px + noise_px * Eigen::Vector2d(rng.normal_truncated(3.0), rng.normal_truncated(3.0));
+      // Drawn y first (gcc's order of the former call's arguments; see ring_cameras.cpp).
+      const double noise_y = rng.normal_truncated(3.0), noise_x = rng.normal_truncated(3.0);
+      c.pixel = best_px + noise_px * Eigen::Vector2d(noise_x, noise_y);
       out[n].push_back(c);
     }
   }

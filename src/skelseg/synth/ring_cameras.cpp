@@ -26,8 +26,11 @@ std::vector<RingCamera> ring_cameras(int cameras, int rings, const Eigen::Vector
       const Eigen::Vector3d eye =
           target + d * Eigen::Vector3d(std::cos(el) * std::sin(c.azimuth), std::sin(el),
                                        std::cos(el) * std::cos(c.azimuth));
-      const Eigen::Vector3d aim =
-          target + Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * 0.004;
+      // Named draws, last coordinate first: the order of a call's arguments is unspecified
+      // (gcc evaluates them right to left, clang left to right), and this is gcc's order, so
+      // the scans gcc builds always made keep their bytes and clang builds now match them.
+      const double aim_z = rng.uniform(-1, 1), aim_y = rng.uniform(-1, 1), aim_x = rng.uniform(-1, 1);
+      const Eigen::Vector3d aim = target + Eigen::Vector3d(aim_x, aim_y, aim_z) * 0.004;
       const Eigen::Vector3d z = (aim - eye).normalized();
       const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitY()).normalized();
       const Eigen::Vector3d y = z.cross(x);

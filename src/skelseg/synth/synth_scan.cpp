@@ -84,7 +84,9 @@ Eigen::Isometry3d make_model_to_world(uint64_t seed, double tilt_deg) {
   const Eigen::Vector3d axis = Eigen::Vector3d(std::cos(phi), rng.uniform(-0.5, 0.5), std::sin(phi)).normalized();
   Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
   m.linear() = Eigen::AngleAxisd(tilt_deg * 3.14159265358979323846 / 180.0, axis).toRotationMatrix();
-  m.translation() = Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+  // Drawn z, y, x (gcc's order of the former call's arguments; see ring_cameras.cpp).
+  const double tz = rng.uniform(-0.3, 0.3), ty = rng.uniform(-0.3, 0.3), tx = rng.uniform(-0.3, 0.3);
+  m.translation() = Eigen::Vector3d(tx, ty, tz);
   return m;
 }
 
