@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs dependencies, builds with warnings as errors,
-# runs the whole GoogleTest suite through CTest; with SKELSEG_SANITIZERS=1 also the
-# sanitizer builds (scripts/test_sanitizers.sh). Exit code: non-zero on any failure.
+# runs the whole GoogleTest suite through CTest, then the sanitizer builds
+# (scripts/test_sanitizers.sh: the whole suite under ASan+UBSan, the parallel parts under
+# TSan; SKELSEG_SANITIZERS=0 skips them locally). Exit code: non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -15,7 +16,6 @@ build=${SKELSEG_BUILD_DIR:-build}
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKELSEG_WERROR=ON "${launcher[@]}" >/dev/null
 cmake --build "$build" --parallel "$(nproc)"
 (cd "$build" && ctest --output-on-failure --timeout 900 -j "$(nproc)")
-# The sanitizer builds (scripts/test_sanitizers.sh) are not yet part of CI: four tests fail
-# in the clang ASan build for reasons not yet understood, and their cold time is unmeasured
-# (bench/README.md, "Fuzzing and sanitizers"). SKELSEG_SANITIZERS=1 runs them.
-if [ "${SKELSEG_SANITIZERS:-0}" = "1" ]; then bash scripts/test_sanitizers.sh; fi
+echo "== release suite done $(date -u +%H:%M:%S)"
+# Times, cold and warm: bench/README.md, "Fuzzing and sanitizers".
+if [ "${SKELSEG_SANITIZERS:-1}" != "0" ]; then bash scripts/test_sanitizers.sh; fi

@@ -1,18 +1,25 @@
 #!/usr/bin/env bash
 # The sanitizer part of CI (called by scripts/test.sh; runnable alone):
-#   build-asan: clang-14, AddressSanitizer + UndefinedBehaviorSanitizer + libFuzzer coverage
-#     (SKELSEG_FUZZ=ON): the whole test suite, then every fuzz target for
+#   build-asan: clang-14 -O1, AddressSanitizer + UndefinedBehaviorSanitizer + libFuzzer
+#     coverage (SKELSEG_FUZZ=ON): the whole test suite, then every fuzz target for
 #     SKELSEG_FUZZ_SECONDS (default 20) each, from committed seeds and fuzz/make_corpora.sh's.
-#   build-tsan: clang-14, ThreadSanitizer: the tests of the concurrent parts (the DAG
-#     runner, concurrent runs sharing a cache, the daemon); see the note below about TBB.
-# Any sanitizer report aborts its process (-fno-sanitize-recover=all, halt_on_error), so
-# the test fails. Tests honour SKELSEG_SANITIZER_BUILD (compiled in) to shrink big cases.
+#   build-tsan: clang-14 -O1, ThreadSanitizer: the tests of the parallel parts (fusion, the
+#     cleanup passes, per-bone fast marching, segmentation, skinning, the DAG runner,
+#     concurrent runs sharing a cache, the daemon) with a ThreadSanitizer-instrumented libtbb
+#     (scripts/build_tsan_tbb.sh), so TBB's worker threads are checked too.
+# Any sanitizer report aborts its process (-fno-sanitize-recover=all, halt_on_error), so the
+# test fails and so does this script. Tests honour SKELSEG_SANITIZER_BUILD (compiled in) to
+# shrink their biggest cases. Timings: bench/README.md, "Fuzzing and sanitizers".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
+stamp() { echo "== sanitizers $(date -u +%H:%M:%S): $*"; }
 launcher=()
 if command -v ccache >/dev/null 2>&1; then
   export CCACHE_BASEDIR="$root"
+  # The sanitizer builds carry debug info (-g1), for which ccache would also hash the build
+  # directory's absolute path: clean clones at other paths would never hit the cache.
+  export CCACHE_NOHASHDIR=true
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi
 jobs=$(nproc)
@@ -26,22 +33,38 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsa
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
 
 asan=${SKELSEG_ASAN_BUILD_DIR:-build-asan}
+stamp "build $asan"
 cmake -S . -B "$asan" "${common[@]}" -DSKELSEG_FUZZ=ON >/dev/null
 cmake --build "$asan" --parallel "$jobs"
 bash fuzz/make_corpora.sh "$asan"
+stamp "test $asan"
 (cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs")
 
-# ThreadSanitizer: the executables of the concurrent parts (the DAG runner, concurrent runners
-# sharing a cache, the daemon's worker threads) and the binaries they run. Debian's libtbb is
-# not instrumented: TSan cannot see its hand-offs between threads and reports false races in
-# every parallel_for (tests/sanitizers/tsan.supp says more). So the tests run pinned to one
-# CPU (taskset), where TBB starts no worker threads and runs each parallel algorithm on the
-# calling thread, and TSan checks everything between our own threads (std::thread, the
-# daemon's workers and HTTP listener, concurrent runner processes and threads). Races inside
-# TBB-parallel loops (fusion, per-bone fast marching) need an instrumented TBB: not checked.
+# ThreadSanitizer: the executables of the parallel parts and the binaries they run.
 tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
-tsan_tests=(test_pipeline_runner test_pipeline_cache test_skelsegd)
+tsan_tests=(test_integrate_frame test_fuse_truth test_tsdf_vdb test_clean_volume test_fast_marching
+  test_segment_truth test_skin_weights test_pipeline_runner test_pipeline_cache test_skelsegd)
+stamp "build $tsan"
 cmake -S . -B "$tsan" "${common[@]}" -DSKELSEG_SANITIZE=thread >/dev/null
 cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"
+stamp "instrumented libtbb"
+pin=()
+if tbb_lib=$(bash scripts/build_tsan_tbb.sh); then
+  export LD_LIBRARY_PATH="$tbb_lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  # The instrumented library must be the one every test process loads.
+  if ! ldd "$tsan/skelseg" | grep -q "libtbb.so.12 => $tbb_lib/"; then
+    echo "test_sanitizers: $tsan/skelseg does not load $tbb_lib/libtbb.so.12" >&2
+    exit 1
+  fi
+else
+  # Without an instrumented libtbb TSan reports false races in every parallel_for. Pinned to
+  # one CPU TBB starts no worker threads: TSan then checks our own threads only (the DAG
+  # runner, the daemon, concurrent runners); races inside TBB-parallel loops go unchecked.
+  echo "WARNING: no instrumented libtbb: the TSan tests run on one CPU and do NOT check the" \
+    "TBB-parallel loops (fusion, fast marching, ...)" >&2
+  pin=(taskset -c 0)
+fi
+stamp "test $tsan"
 # Only the built executables' tests (the others are listed as <name>_NOT_BUILT).
-(cd "$tsan" && taskset -c 0 ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
+(cd "$tsan" && "${pin[@]}" ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
+stamp "done"

@@ -189,8 +189,9 @@ TEST_F(PresetRuns, FineSetsUpItsGrid) {
   args.insert(args.end(), {"--until", "frame", "--cache", cache.path().string()});
   std::string cmd = "'" + skelseg_binary().string() + "'";
   for (const auto& a : args) cmd += " '" + a + "'";
-  auto r = run_shell("(" + cmd + " 2>/dev/null)");  // stdout only: the partial run's report
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path err = dir_->path() / "fine-stderr.txt";  // apart from stdout, the partial run's report
+  auto r = run_shell("(" + cmd + " 2>'" + err.string() + "')");
+  ASSERT_EQ(r.exit_code, 0) << r.output << read_text(err);
   nlohmann::json report = nlohmann::json::parse(r.output);
   EXPECT_EQ(stage_record(report, "frame")["counts"]["resolution"], 256) << r.output;
   EXPECT_TRUE(stage_record(report, "fuse").is_null()) << "a partial run until the frame must not fuse";

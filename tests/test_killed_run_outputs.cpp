@@ -200,6 +200,14 @@ TEST_F(KilledRun, LeavesThePreviousOutputsOrTheNewOnesWhole) {
 // afterwards the next run completes with outputs byte-identical to a run that was never
 // killed, and no cache entry is found corrupt (entries are written whole or not at all),
 // so none can be trusted but wrong.
+// The sanitizer builds (SKELSEG_SANITIZER_BUILD, runs 3-10x slower) kill 12 times: they look
+// for memory and thread errors on the kill paths; the fifty are the release build's.
+#ifdef SKELSEG_SANITIZER_BUILD
+constexpr int kKills = 12;
+#else
+constexpr int kKills = 50;
+#endif
+
 TEST_F(KilledRun, FiftyKillsWithACacheNeverLeaveAWrongEntry) {
   const fs::path previous = reference("res48");
   const fs::path next = reference("res64");
@@ -230,7 +238,7 @@ TEST_F(KilledRun, FiftyKillsWithACacheNeverLeaveAWrongEntry) {
   fs::copy(previous, out);
   const fs::path log = dir_->path() / "kill-cache.log";
   int finished = 0;
-  for (int k = 0; k < 50; ++k) {
+  for (int k = 0; k < kKills; ++k) {
     const double delay = delay_of(rng);
     fs::remove(log);
     const pid_t pid = spawn_process(cached_args(out), log);
@@ -244,7 +252,7 @@ TEST_F(KilledRun, FiftyKillsWithACacheNeverLeaveAWrongEntry) {
     ASSERT_TRUE(is_complete_copy_of(out, previous, &why_previous) || is_complete_copy_of(out, next, &why_new))
         << "neither the previous outputs (" << why_previous << ") nor the new ones (" << why_new << ")";
   }
-  std::cout << "one cold run " << run_s << " s; " << finished << " of 50 runs finished before their kill\n";
+  std::cout << "one cold run " << run_s << " s; " << finished << " of " << kKills << " runs finished before their kill\n";
 
   std::vector<std::string> args = cached_args(out);
   CommandResult r = run_skelseg(std::vector<std::string>(args.begin() + 1, args.end()));
