@@ -14,6 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 stamp() { echo "== sanitizers $(date -u +%H:%M:%S): $*"; }
+# `time` after each build and test step: wall, and the CPU time a quiet machine would need.
 launcher=()
 if command -v ccache >/dev/null 2>&1; then
   export CCACHE_BASEDIR="$root"
@@ -35,10 +36,10 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/
 asan=${SKELSEG_ASAN_BUILD_DIR:-build-asan}
 stamp "build $asan"
 cmake -S . -B "$asan" "${common[@]}" -DSKELSEG_FUZZ=ON >/dev/null
-cmake --build "$asan" --parallel "$jobs"
+time cmake --build "$asan" --parallel "$jobs"
 bash fuzz/make_corpora.sh "$asan"
 stamp "test $asan"
-(cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs")
+time (cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs")
 
 # ThreadSanitizer: the executables of the parallel parts and the binaries they run.
 tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
@@ -46,7 +47,7 @@ tsan_tests=(test_integrate_frame test_fuse_truth test_tsdf_vdb test_clean_volume
   test_segment_truth test_skin_weights test_pipeline_runner test_pipeline_cache test_skelsegd)
 stamp "build $tsan"
 cmake -S . -B "$tsan" "${common[@]}" -DSKELSEG_SANITIZE=thread >/dev/null
-cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"
+time cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"
 stamp "instrumented libtbb"
 pin=()
 if tbb_lib=$(bash scripts/build_tsan_tbb.sh); then
@@ -66,5 +67,5 @@ else
 fi
 stamp "test $tsan"
 # Only the built executables' tests (the others are listed as <name>_NOT_BUILT).
-(cd "$tsan" && "${pin[@]}" ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
+time (cd "$tsan" && "${pin[@]}" ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
 stamp "done"
