@@ -21,7 +21,12 @@ include(${CMAKE_SOURCE_DIR}/cmake/sanitizers.cmake)
 
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+# No imgcodecs: it pulls ~120 shared libraries (GDAL, GDCM, OpenEXR, ...) into every process,
+# ~0.2 s of start-up; PNG and JPEG go through libpng and libjpeg-turbo (src/skelseg/io/decode_*).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(TBB REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -54,17 +59,20 @@ target_compile_definitions(libskelseg PUBLIC SKELSEG_VERSION="${PROJECT_VERSION}
   SKELSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(libskelseg PUBLIC
   Eigen3::Eigen ${OpenCV_LIBS} TBB::tbb OpenVDB::openvdb nlohmann_json::nlohmann_json
-  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF ${OPENNI2_LIBRARY})
+  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF ${OPENNI2_LIBRARY} PNG::PNG JPEG::JPEG ZLIB::ZLIB)
 target_include_directories(libskelseg SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${OPENNI2_INCLUDE_DIR})
 
 # An OpenNI2 driver (OniDriverAPI) that serves a synthetic scan folder as a camera, so
 # capture is tested end to end without hardware (tools/openni2_synth_driver/).
-add_library(skelseg_synth_driver SHARED tools/openni2_synth_driver/synth_driver.cpp)
+add_library(skelseg_synth_driver SHARED tools/openni2_synth_driver/synth_driver.cpp
+  src/skelseg/io/read_image_file.cpp src/skelseg/io/decode_image.cpp src/skelseg/io/decode_png.cpp
+  src/skelseg/io/decode_jpeg.cpp)
 set_target_properties(skelseg_synth_driver PROPERTIES OUTPUT_NAME SkelsegSynth PREFIX lib SUFFIX .so.0
   CXX_VISIBILITY_PRESET hidden)
 target_compile_options(skelseg_synth_driver PRIVATE ${SKELSEG_WARNINGS})
+target_include_directories(skelseg_synth_driver PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(skelseg_synth_driver SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(skelseg_synth_driver PRIVATE opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_link_libraries(skelseg_synth_driver PRIVATE opencv_core PNG::PNG JPEG::JPEG nlohmann_json::nlohmann_json)
 
 add_executable(skelseg src/apps/skelseg.cpp)
 target_compile_options(skelseg PRIVATE ${SKELSEG_WARNINGS})
@@ -108,6 +116,9 @@ if(SKELSEG_BUILD_TESTS)
     target_link_libraries(${name} PRIVATE skelseg_testing skelseg_gtest_main)
     if(name STREQUAL "test_fuzz_regressions")
       target_link_libraries(${name} PRIVATE skelseg_fuzz_entries)
+    endif()
+    if(name STREQUAL "test_decode_image")  # OpenCV's imgcodecs as the judge of our codec, here only
+      target_link_libraries(${name} PRIVATE opencv_imgcodecs)
     endif()
     add_dependencies(${name} skelseg skelsegd skelseg_synth_driver skelseg_setup_failure_probe
       skelseg_setup_failure_probe_plain)

@@ -21,7 +21,7 @@
 #include "skelseg/distance/bone_distances.h"
 #include "skelseg/distance/bone_seeds.h"
 #include "skelseg/render/bone_palette.h"
-#include "skelseg/render/encode_png.h"
+#include "skelseg/io/encode_png.h"
 #include "skelseg/render/render_mesh.h"
 #include "skelseg/render/voxel_boundary_mesh.h"
 #include "skelseg/segment/assign_bones.h"

@@ -1,8 +1,6 @@
 // scan.json (skelseg-scan/1) through read_scan, then each frame's images through load_frame.
 // The folder holds depth/000000.png, depth/000001.png (4x3, 16-bit) and color/000000.png
 // (4x3 RGB) so a mutated description still reaches the image checks.
-#include <opencv2/imgcodecs.hpp>
-
 #include "fuzz_images.h"
 #include "fuzz_support.h"
 #include "skelseg/core/error.h"

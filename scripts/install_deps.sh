@@ -10,6 +10,7 @@ build_packages=(
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libcli11-dev libxxhash-dev
   libtinygltf-dev libboost-iostreams-dev
   libopenni2-dev libopencv-contrib-dev
+  libpng-dev libjpeg62-turbo-dev zlib1g-dev  # our PNG/JPEG codec (src/skelseg/io/decode_*.cpp)
   clang-14 libclang-rt-14-dev  # sanitizer and libFuzzer builds (scripts/test_sanitizers.sh)
 )
 # Tools the tests and benchmarks use as judges or peers.

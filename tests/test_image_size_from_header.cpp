@@ -8,10 +8,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "skelseg/core/error.h"
 #include "skelseg/io/load_frame.h"
+#include "skelseg/io/encode_jpeg.h"
+#include "skelseg/io/encode_png.h"
 #include "support/testing.h"
 
 namespace {
@@ -19,10 +20,15 @@ namespace {
 using skelseg::image_size_from_header;
 using skelseg::testing::error_of;
 
+// PNG and JPEG by our encoders; TIFF and BMP as their first bytes (the signature is all
+// image_size_from_header looks at before refusing them).
 std::string encoded(const std::string& ext, const cv::Mat& m) {
-  std::vector<uchar> buf;
-  EXPECT_TRUE(cv::imencode(ext, m, buf));
-  return std::string(buf.begin(), buf.end());
+  if (ext == ".png") return skelseg::encode_png(m);
+  if (ext == ".jpg") return skelseg::encode_jpeg(m);
+  if (ext == ".tiff") return std::string("II*\0\x08\0\0\0", 8) + std::string(64, '\0');
+  if (ext == ".bmp") return std::string("BM\x46\0\0\0\0\0\0\0\x36\0\0\0", 14) + std::string(64, '\0');
+  ADD_FAILURE() << "no test encoder for " << ext;
+  return "";
 }
 
 TEST(ImageSizeFromHeader, ReadsPngAndJpegSizes) {

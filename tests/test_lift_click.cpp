@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <opencv2/imgcodecs.hpp>
 
 #include "skelseg/cleanup/ground_plane_from_annotations.h"
 #include "skelseg/cleanup/lift_click.h"
+#include "skelseg/io/write_png_file.h"
 #include "skelseg/core/error.h"
 #include "support/testing.h"
 
@@ -148,7 +148,7 @@ TEST(GroundPlaneFromAnnotations, ClicksOnDepthImagesOfATiltedGround) {
     const Eigen::Vector3d n_cam = w2c.linear() * up;
     const double d_cam = offset - n_cam.dot(w2c.translation());
     const std::string name = "depth" + std::to_string(f) + ".png";
-    ASSERT_TRUE(cv::imwrite((dir / name).string(), render_plane(scan.depth_intrinsics, n_cam, d_cam, 1000)));
+    skelseg::write_png_file(dir / name, render_plane(scan.depth_intrinsics, n_cam, d_cam, 1000));
     ScanFrame frame;
     frame.depth = dir / name;
     frame.camera_to_world = poses[f];

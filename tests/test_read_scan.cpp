@@ -5,9 +5,9 @@
 #include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/write_png_file.h"
 #include "skelseg/io/load_frame.h"
 #include "support/testing.h"
 
@@ -27,7 +27,7 @@ using skelseg::testing::error_of;
 
 void write_png(const fs::path& path, const cv::Mat& image) {
   fs::create_directories(path.parent_path());
-  ASSERT_TRUE(cv::imwrite(path.string(), image)) << path;
+  skelseg::write_png_file(path, image);
 }
 
 // A depth image whose value encodes its pixel, so that "exactly as stored" is checkable.

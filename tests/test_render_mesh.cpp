@@ -3,11 +3,12 @@
 // overlay and the bone palette.
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "skelseg/render/bone_palette.h"
 #include "skelseg/render/draw_labelled_points.h"
-#include "skelseg/render/encode_png.h"
+#include "skelseg/core/error.h"
+#include "skelseg/io/decode_png.h"
+#include "skelseg/io/encode_png.h"
 #include "skelseg/render/render_mesh.h"
 #include "skelseg/render/voxel_boundary_mesh.h"
 
@@ -148,12 +149,12 @@ TEST(RenderMesh, PngBytesDecodeBack) {
   const std::string png = encode_png(r.image);
   ASSERT_GT(png.size(), 8u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
-  const std::vector<uchar> bytes(png.begin(), png.end());
-  const cv::Mat back = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  const cv::Mat back = decode_png(png, "render.png", "");
+  ASSERT_EQ(back.type(), CV_8UC3);
   ASSERT_EQ(back.rows, r.image.rows);
   ASSERT_EQ(back.cols, r.image.cols);
   EXPECT_EQ(cv::norm(back, r.image, cv::NORM_INF), 0.0);
-  EXPECT_THROW(encode_png(cv::Mat()), std::invalid_argument);
+  EXPECT_THROW(encode_png(cv::Mat()), InternalError);
 }
 
 TEST(VoxelBoundaryMesh, ClosedOutwardBoxOfVoxels) {

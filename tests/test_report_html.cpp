@@ -5,11 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <regex>
 
 #include "skelseg/report/base64_encode.h"
+#include "skelseg/io/encode_png.h"
+#include "skelseg/io/read_image_file.h"
 #include "skelseg/report/report_html.h"
 #include "support/testing.h"
 
@@ -25,9 +26,7 @@ namespace fs = std::filesystem;
 std::string png_of_circle(int size, cv::Scalar colour) {
   cv::Mat image(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::circle(image, {size / 2, size / 2}, size / 3, colour, cv::FILLED);
-  std::vector<uchar> bytes;
-  cv::imencode(".png", image, bytes);
-  return std::string(bytes.begin(), bytes.end());
+  return skelseg::encode_png(image);
 }
 
 nlohmann::json sample_report() {
@@ -106,8 +105,10 @@ TEST(ReportHtml, ChromiumDecodesEveryImageAndLogsNothing) {
   const BrowserResult s =
       open_in_chromium(dir / "report.html", dir.path(), "--window-size=1280,1600 --screenshot=" + shot.string());
   ASSERT_EQ(s.exit_code, 0) << s.log;
-  const cv::Mat image = cv::imread(shot.string());
+  cv::Mat image = skelseg::read_image_file(shot);  // B,G,R(,A)
   ASSERT_FALSE(image.empty()) << s.log;
+  if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
+  ASSERT_EQ(image.type(), CV_8UC3);
   // The three circles are drawn: red, green and blue pixels all appear.
   cv::Mat channels[3];
   cv::split(image, channels);

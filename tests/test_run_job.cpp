@@ -8,10 +8,11 @@
 #include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "skelseg/fusion/tsdf_vdb.h"
+#include "skelseg/io/read_image_file.h"
+#include "skelseg/io/write_png_file.h"
 #include "skelseg/synth/synth_scan.h"
 #include "support/small_synth_scan.h"
 #include "support/testing.h"
@@ -308,10 +309,10 @@ TEST_F(RunJob, OptionsChangedAndInputChangedAreExplained) {
 
   // One pixel of one depth frame.
   fs::path frame = depth_frame(scan, 5);
-  cv::Mat depth = cv::imread(frame.string(), cv::IMREAD_ANYDEPTH);
+  cv::Mat depth = skelseg::read_image_file(frame);
   ASSERT_EQ(depth.type(), CV_16UC1);
   depth.at<uint16_t>(depth.rows / 2, depth.cols / 2) += 7;
-  ASSERT_TRUE(cv::imwrite(frame.string(), depth));
+  skelseg::write_png_file(frame, depth);
   r = run_cached(out, cache, {"--config", config.string()}, scan);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(fuse_record(out)["cache"], "miss");

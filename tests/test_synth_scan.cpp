@@ -1,7 +1,8 @@
 // synth_scan against its own analytic truth: the files are deterministic, every
 // depth pixel lies on the true surface, clicks are where the truth says, the
 // world is tilted, the contacts that later stages must cut are really there.
-// Scans are read back with cv::imread and nlohmann::json only.
+// Scans are read back with read_image_file (the PNG decoder test_decode_image checks against
+// OpenCV) and nlohmann::json only.
 #include "skelseg/synth/synth_scan.h"
 
 #include <gtest/gtest.h>
@@ -13,11 +14,11 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/read_image_file.h"
 #include "skelseg/synth/primitive.h"
 #include "skelseg/synth/toy_model.h"
 #include "skelseg/synth/truth.h"
@@ -112,7 +113,7 @@ std::vector<double> depth_errors(const fs::path& dir, const Truth& t, size_t* to
   std::vector<double> err;
   *toy_pixels = 0;
   for (size_t f = 0; f < s.poses.size(); ++f) {
-    const cv::Mat d = cv::imread(s.depth[f].string(), cv::IMREAD_ANYDEPTH);
+    const cv::Mat d = skelseg::read_image_file(s.depth[f]);
     EXPECT_EQ(d.type(), CV_16UC1);
     EXPECT_EQ(d.cols, s.width);
     for (int y = 0; y < d.rows; ++y) {
@@ -198,7 +199,7 @@ TEST(SynthScan, GroundClicksSeeTheSlabTop) {
     const int f = c["frame"];
     frames.insert(f);
     const double u = c["pixel"][0], v = c["pixel"][1];
-    const cv::Mat d = cv::imread(s.depth[f].string(), cv::IMREAD_ANYDEPTH);
+    const cv::Mat d = skelseg::read_image_file(s.depth[f]);
     const uint16_t mm = d.at<uint16_t>(static_cast<int>(std::lround(v)), static_cast<int>(std::lround(u)));
     ASSERT_GT(mm, 0);
     const Eigen::Vector3d p = back_project(s, f, u, v, mm / 1000.0);
@@ -388,8 +389,8 @@ TEST(SynthScan, ColourIsRgbTintedPerBone) {
   const ScanView s = load_scan(r.scan_dir);
   size_t checked = 0, matched = 0;
   for (int f : {0, 6, 12}) {
-    const cv::Mat d = cv::imread(s.depth[f].string(), cv::IMREAD_ANYDEPTH);
-    const cv::Mat c = cv::imread(s.color[f].string(), cv::IMREAD_COLOR);  // BGR in memory
+    const cv::Mat d = skelseg::read_image_file(s.depth[f]);
+    const cv::Mat c = skelseg::read_image_file(s.color[f]);  // BGR in memory
     for (int y = 0; y < d.rows; ++y) {
       for (int x = 0; x < d.cols; ++x) {
         if (d.at<uint16_t>(y, x) == 0) continue;

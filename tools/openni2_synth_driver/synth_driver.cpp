@@ -32,14 +32,25 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "skelseg/io/read_image_file.h"
+
 namespace {
 
 constexpr const char* kUriPrefix = "skelseg-synth:";
+
+// A frame image, or an empty Mat when it is missing or bad (as cv::imread did): the frame is
+// then not sent, and no exception leaves the driver's thread.
+cv::Mat read_or_empty(const std::string& path) {
+  try {
+    return skelseg::read_image_file(path);
+  } catch (const std::exception&) {
+    return cv::Mat();
+  }
+}
 
 struct ScanSource {
   std::string folder;
@@ -299,11 +310,11 @@ class SynthDevice : public oni::driver::DeviceBase {
       const int i = static_cast<int>(next++);
       due += std::chrono::microseconds(1000000 / fps_);
       if (depth_) {
-        cv::Mat d = cv::imread(scan_.depth[i], cv::IMREAD_UNCHANGED);
+        const cv::Mat d = read_or_empty(scan_.depth[i]);
         if (d.type() == CV_16UC1 && d.cols == scan_.width && d.rows == scan_.height) depth_->send(i, d);
       }
       if (color_) {
-        cv::Mat bgr = cv::imread(scan_.color[i], cv::IMREAD_COLOR);
+        const cv::Mat bgr = read_or_empty(scan_.color[i]);  // B,G,R for a colour PNG or JPEG
         if (bgr.type() == CV_8UC3 && bgr.cols == scan_.width && bgr.rows == scan_.height) {
           cv::Mat rgb(bgr.size(), CV_8UC3);
           for (int y = 0; y < bgr.rows; ++y) {

@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "skelseg/capture/aruco_board.h"
@@ -18,6 +17,7 @@
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/log.h"
+#include "skelseg/io/write_png_file.h"
 #include "skelseg/job/write_outputs.h"
 
 namespace skelseg {
@@ -114,7 +114,8 @@ CaptureResult capture_scan(const CaptureOptions& o) {
   const fs::path staging = folder.staging();
   fs::create_directories(staging / "depth");
   fs::create_directories(staging / "color");
-  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  PngEncodeOptions png_options;
+  png_options.compression_level = 1;
 
   tbb::concurrent_vector<FrameRecord> records;
   tbb::task_group workers;
@@ -127,10 +128,8 @@ CaptureResult capture_scan(const CaptureOptions& o) {
       r.camera_to_world = board.board_to_world * r.pose.board_to_camera.inverse() * depth_to_color;
       cv::Mat bgr;
       cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-      if (!cv::imwrite((staging / "depth" / frame_file(index)).string(), depth, png_params) ||
-          !cv::imwrite((staging / "color" / frame_file(index)).string(), bgr, png_params)) {
-        throw InternalError("cannot write frame images under " + staging.string());
-      }
+      write_png_file(staging / "depth" / frame_file(index), depth, png_options);
+      write_png_file(staging / "color" / frame_file(index), bgr, png_options);
     }
     records.push_back(r);
   };

@@ -1,12 +1,12 @@
 #include "skelseg/io/load_frame.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
 #include <iterator>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/decode_image.h"
 #include "skelseg/io/image_size_from_header.h"
 
 namespace skelseg {
@@ -59,9 +59,7 @@ cv::Mat read_image(const std::filesystem::path& path, const std::string& field, 
                      "expected " + size_text(k.width, k.height) + " pixels (" + intrinsics_name +
                          "), got " + size_text(header.width, header.height));
   }
-  cv::Mat m = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, bytes.data()), cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw InputError(path.string(), field, "cannot be decoded as an image");
-  return m;
+  return decode_image(bytes, path.string(), field);
 }
 
 void check_size(const cv::Mat& m, const Intrinsics& k, const std::filesystem::path& path,

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <sstream>
 

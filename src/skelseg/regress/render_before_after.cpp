@@ -6,7 +6,7 @@
 #include "skelseg/regress/compare_rig_outputs.h"
 #include "skelseg/regress/distances_to_surface.h"
 #include "skelseg/render/bone_palette.h"
-#include "skelseg/render/encode_png.h"
+#include "skelseg/io/encode_png.h"
 #include "skelseg/render/render_mesh.h"
 
 namespace skelseg {

@@ -5,7 +5,7 @@
 //      (a bone palette or the fused colour; empty = light grey), optional per-vertex unit
 //      normals (empty = flat shading by face normal), a view (direction the camera looks
 //      along, screen-up hint), options.
-// Out: MeshRender: a CV_8UC3 image in OpenCV's BGR order (ready for cv::imencode), a
+// Out: MeshRender: a CV_8UC3 image in OpenCV's BGR order (ready for encode_png), a
 //      CV_32FC1 depth (m along the view direction, +infinity where nothing was drawn),
 //      and the projection used, so points (joints, nodes) can be drawn onto the render.
 // The view is fitted to the image with a margin: the mesh's (or options.fit_box's)

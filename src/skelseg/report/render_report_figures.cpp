@@ -14,7 +14,7 @@
 #include "skelseg/io/load_frame.h"
 #include "skelseg/render/bone_palette.h"
 #include "skelseg/render/draw_labelled_points.h"
-#include "skelseg/render/encode_png.h"
+#include "skelseg/io/encode_png.h"
 #include "skelseg/render/render_mesh.h"
 #include "skelseg/render/voxel_boundary_mesh.h"
 #include "skelseg/report/report_html.h"

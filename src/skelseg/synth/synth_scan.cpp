@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/write_png_file.h"
 #include "skelseg/synth/board_on_slab.h"
 #include "skelseg/synth/board_texture.h"
 #include "skelseg/synth/choose_artifact_blobs.h"
@@ -157,7 +157,8 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   std::vector<int> ground_frames;
   for (int k = 0; k < o.ground_click_frames; ++k) ground_frames.push_back(k * o.cameras / o.ground_click_frames);
   std::vector<std::vector<Click>> ground_clicks(cams.size());
-  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, 3};
+  PngEncodeOptions png_options;
+  png_options.compression_level = 3;
   std::optional<BoardTexture> board_texture;
   Eigen::Isometry3d board_to_model = Eigen::Isometry3d::Identity();
   if (o.board) {
@@ -172,12 +173,11 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
       if (board_texture) paint_marker_board(view, K, cams[f].camera_to_model, *board_texture, board_to_model);
       const cv::Mat depth = depth_noise(view, noise, stream_key(o.seed, {0x4E4F4953, f}));
       cv::Mat bgr;
-      cv::cvtColor(view.color, bgr, cv::COLOR_RGB2BGR);  // OpenCV writes BGR
+      cv::cvtColor(view.color, bgr, cv::COLOR_RGB2BGR);  // encode_png takes BGR
       const fs::path dp = out_dir / "depth" / frame_file(static_cast<int>(f));
       const fs::path cp = out_dir / "color" / frame_file(static_cast<int>(f));
-      if (!cv::imwrite(dp.string(), depth, png_params) || !cv::imwrite(cp.string(), bgr, png_params)) {
-        throw InternalError("cannot write frame images under " + out_dir.string());
-      }
+      write_png_file(dp, depth, png_options);
+      write_png_file(cp, bgr, png_options);
       // Clicks for every frame (cheap); the planned frames are used first.
       ground_clicks[f] = choose_ground_clicks(view, depth, static_cast<int>(f), o.ground_clicks_per_frame,
                                               o.click_noise_px, stream_key(o.seed, {0x47524E44, f}));
