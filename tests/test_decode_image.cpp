@@ -256,6 +256,17 @@ TEST(DecodeImage, JpegMatchesOpenCvPixelForPixel) {
   EXPECT_LE(ours, 1.05 * judge) << ours / color.total() << " vs " << judge / color.total() << " per pixel";
 }
 
+// Some cameras leave stray bytes between a JPEG's segments: libjpeg warns and reads on
+// (JWRN_EXTRANEOUS_DATA), OpenCV read such files, and so do we, with the same pixels.
+TEST(DecodeImage, JpegWithStrayBytesBetweenSegmentsReadsAsOpenCv) {
+  const std::string clean = encode_jpeg(test_image(23, 37, CV_8UC3, 5));
+  const size_t dqt = clean.find("\xFF\xDB", 2);  // the first quantisation table
+  ASSERT_NE(dqt, std::string::npos);
+  const std::string stray = clean.substr(0, dqt) + std::string("\x00\x17\x2a", 3) + clean.substr(dqt);
+  expect_same(decode_jpeg(stray, "f.jpg", ""), decode_jpeg(clean, "f.jpg", ""), "stray bytes");
+  expect_same(decode_jpeg(stray, "f.jpg", ""), opencv_decode(stray), "stray bytes vs OpenCV");
+}
+
 TEST(DecodeImage, TruncatedPngAndJpegAreInputErrorsAtEveryLength) {
   const std::string png = encode_png(test_image(9, 14, CV_8UC3, 3));
   const std::string depth = encode_png(test_image(9, 14, CV_16UC1, 4));

@@ -168,8 +168,9 @@ std::vector<uint8_t> silhouette_mask(const CleanDepth& c, float jump, int margin
       const float* down = y + 1 < h ? d + w : d;
       uint8_t* e = edge.data() + margin;
       for (int x = 1; x + 1 < w; ++x)
-        e[x] = (d[x] != kNoDepth) & (far(d[x], d[x - 1]) | far(d[x], d[x + 1]) |
-                                     far(d[x], up[x]) | far(d[x], down[x]));
+        // Bitwise on purpose (no branches in the hot loop); the int casts say so to clang.
+        e[x] = uint8_t(int(d[x] != kNoDepth) & (int(far(d[x], d[x - 1])) | int(far(d[x], d[x + 1])) |
+                                                int(far(d[x], up[x])) | int(far(d[x], down[x]))));
       for (int x : {0, w - 1}) {
         if (x < 0) continue;
         const float left = x > 0 ? d[x - 1] : d[x], right = x + 1 < w ? d[x + 1] : d[x];

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <jpeglib.h>
+#include <jerror.h>
 
 #include <csetjmp>
 
@@ -29,10 +30,12 @@ struct ErrorManager {
 }
 
 // Level -1 is a warning about corrupt data (a truncated file, bad entropy data), after
-// which libjpeg would carry on with made-up pixels: an error for us. Trace messages
-// (level >= 0) are dropped.
+// which libjpeg would carry on with made-up pixels: an error for us. The one exception is
+// stray bytes between segments (JWRN_EXTRANEOUS_DATA), which some cameras write and which
+// cost no pixel: OpenCV read those files, so we do too. Trace messages (level >= 0) are
+// dropped.
 void on_message(j_common_ptr cinfo, int level) {
-  if (level < 0) on_error(cinfo);
+  if (level < 0 && cinfo->err->msg_code != JWRN_EXTRANEOUS_DATA) on_error(cinfo);
 }
 
 enum class Outcome { kDecoded, kLibjpegError, kCmyk, kTooLarge };
