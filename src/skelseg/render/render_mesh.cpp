@@ -123,6 +123,17 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
   auto edge_of = [&](int32_t i, int32_t j, const Eigen::Vector2d& p) {
     return i < j ? edge(screen[i], screen[j], p) : -edge(screen[j], screen[i], p);
   };
+  struct EdgeFunction {
+    double a, b, c;
+    double at(double x, double y) const { return a * x + b * y + c; }
+  };
+  // edge(p, q, r) expanded in r, for the edge's ordered ends p = screen[min], q = screen[max].
+  auto edge_function = [&](int32_t i, int32_t j) {
+    const Eigen::Vector2d& p = screen[std::min(i, j)];
+    const Eigen::Vector2d& q = screen[std::max(i, j)];
+    const double a = p.y() - q.y(), b = q.x() - p.x(), c = -(a * p.x() + b * p.y());
+    return i < j ? EdgeFunction{a, b, c} : EdgeFunction{-a, -b, -c};
+  };
   auto weights = [&](const std::array<int32_t, 3>& tri, double area, const Eigen::Vector2d& p) {
     return Eigen::Vector3d(edge_of(tri[1], tri[2], p) / area, edge_of(tri[2], tri[0], p) / area,
                            edge_of(tri[0], tri[1], p) / area);
@@ -142,12 +153,21 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
       if (y0 > y1) continue;
       const double area = edge(a, b, c);
       if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
+      // The three edge functions as a x + b y + c, each from its edge's lower vertex index
+      // (negated exactly for the other orientation, so shared edges still split pixel
+      // centres without gaps); inside = all of them on the area's side, no division.
+      const EdgeFunction e0 = edge_function(tri[1], tri[2]), e1 = edge_function(tri[2], tri[0]),
+                         e2 = edge_function(tri[0], tri[1]);
+      const double s = area > 0 ? 1.0 : -1.0, inv_area = 1.0 / area;
+      const double d0 = depth[tri[0]], d1 = depth[tri[1]], d2 = depth[tri[2]];
       for (int y = y0; y <= y1; ++y) {
         float* zrow = out.depth.ptr<float>(y);
+        const double py = y + 0.5;
         for (int x = x0; x <= x1; ++x) {
-          const Eigen::Vector3d w = weights(tri, area, Eigen::Vector2d(x + 0.5, y + 0.5));
-          if (w[0] < 0 || w[1] < 0 || w[2] < 0) continue;
-          const float z = float(w[0] * depth[tri[0]] + w[1] * depth[tri[1]] + w[2] * depth[tri[2]]);
+          const double px = x + 0.5;
+          const double w0 = e0.at(px, py), w1 = e1.at(px, py), w2 = e2.at(px, py);
+          if (s * w0 < 0 || s * w1 < 0 || s * w2 < 0) continue;
+          const float z = float((w0 * d0 + w1 * d1 + w2 * d2) * inv_area);
           if (!(z < zrow[x])) continue;
           zrow[x] = z;
           owner[size_t(y) * W + x] = t;
