@@ -62,7 +62,14 @@ void check_board(const MarkerBoard& board, double max_mm, double max_deg) {
   int found = 0;
   double worst_mm = 0, worst_deg = 0;
   const auto cams = ring_cameras(24, 2, Eigen::Vector3d(0, 0.08, 0), 11);
-  for (size_t c = 0; c < cams.size(); c += 3) {
+  // Every third camera (8 views); the sanitizer builds (SKELSEG_SANITIZER_BUILD), where
+  // the board detection runs ~60x slower, take every sixth (4 views, both rings).
+#ifdef SKELSEG_SANITIZER_BUILD
+  const size_t step = 6;
+#else
+  const size_t step = 3;
+#endif
+  for (size_t c = 0; c < cams.size(); c += step) {
     RenderedView view = render_depth(toy, k, cams[c].camera_to_model);
     paint_marker_board(view, k, cams[c].camera_to_model, texture, board_to_model);
     const BoardPose pose = estimate_board_pose(view.color, k, board, cv_board);
@@ -78,7 +85,7 @@ void check_board(const MarkerBoard& board, double max_mm, double max_deg) {
     EXPECT_LE(pose.rms_px, 1.0);  // the accepted bound; the pose against the truth is the real check
     EXPECT_GE(pose.points, 8);
   }
-  EXPECT_EQ(found, 8) << board.type;
+  EXPECT_EQ(size_t(found), (cams.size() + step - 1) / step) << board.type;
   EXPECT_LT(worst_mm, max_mm) << board.type;
   EXPECT_LT(worst_deg, max_deg) << board.type;
   std::printf("%s: %d views, worst board pose error %.3f mm, %.3f deg\n", board.type.c_str(), found, worst_mm, worst_deg);
