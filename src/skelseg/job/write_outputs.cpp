@@ -93,7 +93,11 @@ void fsync_tree(const fs::path& dir) {
 }
 }  // namespace
 
-void write_file_synced(const fs::path& path, const std::string& bytes) {
+namespace {
+
+// Creates `path` and writes all of `bytes`; the open descriptor, for the caller to sync
+// and close. InternalError (with the OS reason) on failure.
+int create_and_write(const fs::path& path, const std::string& bytes) {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw InternalError("cannot create " + path.string() + ": " + std::strerror(errno));
   size_t done = 0;
@@ -107,6 +111,13 @@ void write_file_synced(const fs::path& path, const std::string& bytes) {
     }
     done += static_cast<size_t>(n);
   }
+  return fd;
+}
+
+}  // namespace
+
+void write_file_synced(const fs::path& path, const std::string& bytes) {
+  int fd = create_and_write(path, bytes);
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     throw InternalError("cannot write " + path.string() + ": " + std::strerror(errno));
   }
@@ -135,19 +146,7 @@ OutputFolder::~OutputFolder() {
 
 void OutputFolder::write_file(const std::string& file_name, const std::string& bytes) const {
   const fs::path path = staging_ / file_name;
-  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw InternalError("cannot create " + path.string() + ": " + std::strerror(errno));
-  size_t done = 0;
-  while (done < bytes.size()) {
-    ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      int err = errno;
-      ::close(fd);
-      throw InternalError("cannot write " + path.string() + ": " + std::strerror(err));
-    }
-    done += static_cast<size_t>(n);
-  }
+  int fd = create_and_write(path, bytes);
   // Starts the writeback now, without waiting for it: commit()'s fsync then finds most of
   // the data on disk already (the outputs of a 265k-voxel toy are about 45 MB).
   ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
