@@ -9,6 +9,7 @@
 #include <csetjmp>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/jpeg_error_jump.h"
 
 namespace skelseg {
 
@@ -16,18 +17,6 @@ namespace {
 
 constexpr JDIMENSION kMaxSide = 1u << 15;
 
-struct ErrorManager {
-  jpeg_error_mgr base;  // first, so libjpeg's cinfo->err points at the whole struct
-  std::jmp_buf jump;
-  char message[JMSG_LENGTH_MAX];
-};
-
-// libjpeg's error_exit would print and exit(): keep the reason and jump back instead.
-[[noreturn]] void on_error(j_common_ptr cinfo) {
-  auto* errors = reinterpret_cast<ErrorManager*>(cinfo->err);
-  (*cinfo->err->format_message)(cinfo, errors->message);
-  std::longjmp(errors->jump, 1);
-}
 
 // Level -1 is a warning about corrupt data (a truncated file, bad entropy data), after
 // which libjpeg would carry on with made-up pixels: an error for us. The one exception is
@@ -35,14 +24,14 @@ struct ErrorManager {
 // cost no pixel: OpenCV read those files, so we do too. Trace messages (level >= 0) are
 // dropped.
 void on_message(j_common_ptr cinfo, int level) {
-  if (level < 0 && cinfo->err->msg_code != JWRN_EXTRANEOUS_DATA) on_error(cinfo);
+  if (level < 0 && cinfo->err->msg_code != JWRN_EXTRANEOUS_DATA) jump_on_jpeg_error(cinfo);
 }
 
 enum class Outcome { kDecoded, kLibjpegError, kCmyk, kTooLarge };
 
 // Everything that can longjmp happens in this frame, which owns no C++ object: the image
 // and the decompressor belong to the caller (which destroys the decompressor).
-Outcome decode_guarded(jpeg_decompress_struct* cinfo, ErrorManager* errors, const unsigned char* data, size_t size,
+Outcome decode_guarded(jpeg_decompress_struct* cinfo, JpegErrorJump* errors, const unsigned char* data, size_t size,
                        cv::Mat* image) {
   if (setjmp(errors->jump)) return Outcome::kLibjpegError;
   jpeg_create_decompress(cinfo);
@@ -74,9 +63,9 @@ cv::Mat decode_jpeg(const std::string& bytes, const std::string& file, const std
     throw InputError(file, field, "not a JPEG file (no SOI marker)");
   }
   jpeg_decompress_struct cinfo{};
-  ErrorManager errors{};
+  JpegErrorJump errors{};
   cinfo.err = jpeg_std_error(&errors.base);
-  errors.base.error_exit = on_error;
+  errors.base.error_exit = jump_on_jpeg_error;
   errors.base.emit_message = on_message;
   // jpeg_destroy is safe on a struct jpeg_create_decompress never reached (it is zeroed).
   struct Release {

@@ -9,28 +9,18 @@
 #include <cstdlib>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/jpeg_error_jump.h"
 
 namespace skelseg {
 
 namespace {
 
-struct ErrorManager {
-  jpeg_error_mgr base;  // first, so cinfo->err points at the whole struct
-  std::jmp_buf jump;
-  char message[JMSG_LENGTH_MAX];
-};
-
-[[noreturn]] void on_error(j_common_ptr cinfo) {
-  auto* errors = reinterpret_cast<ErrorManager*>(cinfo->err);
-  (*cinfo->err->format_message)(cinfo, errors->message);
-  std::longjmp(errors->jump, 1);
-}
 
 void on_message(j_common_ptr, int) {}
 
 // Everything that can longjmp happens in this frame, which owns no C++ object. libjpeg
 // allocates the output buffer (jpeg_mem_dest); the caller frees it.
-bool encode_guarded(jpeg_compress_struct* cinfo, ErrorManager* errors, const cv::Mat* image, int quality,
+bool encode_guarded(jpeg_compress_struct* cinfo, JpegErrorJump* errors, const cv::Mat* image, int quality,
                     unsigned char** buffer, unsigned long* size) {
   if (setjmp(errors->jump)) return false;
   jpeg_create_compress(cinfo);
@@ -62,9 +52,9 @@ std::string encode_jpeg(const cv::Mat& image, const JpegEncodeOptions& options) 
     throw InternalError("encode_jpeg: quality " + std::to_string(options.quality) + " is outside 1..100");
   }
   jpeg_compress_struct cinfo{};
-  ErrorManager errors{};
+  JpegErrorJump errors{};
   cinfo.err = jpeg_std_error(&errors.base);
-  errors.base.error_exit = on_error;
+  errors.base.error_exit = jump_on_jpeg_error;
   errors.base.emit_message = on_message;
   unsigned char* buffer = nullptr;
   unsigned long size = 0;
