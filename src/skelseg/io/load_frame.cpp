@@ -2,12 +2,11 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include <fstream>
-#include <iterator>
 
 #include "skelseg/core/error.h"
 #include "skelseg/io/decode_image.h"
 #include "skelseg/io/image_size_from_header.h"
+#include "skelseg/io/read_image_file.h"
 
 namespace skelseg {
 
@@ -46,13 +45,7 @@ std::string size_text(int width, int height) {
 // it: a header may claim any size, and decoding allocates it (image_size_from_header.h).
 cv::Mat read_image(const std::filesystem::path& path, const std::string& field, const Intrinsics& k,
                    const char* intrinsics_name) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(path.string(), field, "the image file does not exist");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in.good() && !in.eof()) throw InputError(path.string(), field, "the image file cannot be read");
+  const std::string bytes = read_image_bytes(path, field);
   const cv::Size header = image_size_from_header(bytes, path.string(), field);
   if (header.width != k.width || header.height != k.height) {
     throw InputError(path.string(), field,

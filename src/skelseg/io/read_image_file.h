@@ -6,6 +6,8 @@
 // Out: the image as decode_image gives it (B,G,R(,A) order; 16 bits kept).
 // Errors: InputError(path, field, ...) for a missing or unreadable file, another format or
 //      bad data.
+// read_image_bytes: the file's bytes only (one read of its size), with the same errors for
+//      a missing or unreadable file; load_frame checks the header before decoding them.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -14,6 +16,7 @@
 
 namespace skelseg {
 
+std::string read_image_bytes(const std::filesystem::path& path, const std::string& field = "");
 cv::Mat read_image_file(const std::filesystem::path& path, const std::string& field = "");
 
 }  // namespace skelseg
