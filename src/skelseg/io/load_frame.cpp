@@ -2,7 +2,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-
 #include "skelseg/core/error.h"
 #include "skelseg/io/decode_image.h"
 #include "skelseg/io/image_size_from_header.h"

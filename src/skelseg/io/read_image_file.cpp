@@ -2,7 +2,6 @@
 
 #include <fstream>
 
-
 #include "skelseg/core/error.h"
 #include "skelseg/io/decode_image.h"
 
