@@ -1,7 +1,8 @@
 # SKELSEG_SANITIZE=address,undefined | thread: every target (library, apps, tests, fuzz
 # targets) is compiled and linked with those sanitizers, and any report aborts the process
 # (-fno-sanitize-recover=all), so CTest sees a failure. SKELSEG_FUZZ=ON (clang only) adds
-# libFuzzer's coverage instrumentation to everything plus ASan+UBSan; fuzz/CMakeLists.txt then
+# ASan+UBSan everywhere and libFuzzer's coverage instrumentation in the readers of outside
+# data (fuzz/coverage_allowlist.txt); fuzz/CMakeLists.txt then
 # links each fuzz target with -fsanitize=fuzzer. The two combine: one build dir serves both.
 set(skelseg_sanitize_flags "")
 if(SKELSEG_FUZZ)
@@ -13,6 +14,15 @@ if(SKELSEG_FUZZ)
   endif()
   set(SKELSEG_SANITIZE "address,undefined")
   list(APPEND skelseg_sanitize_flags -fsanitize=fuzzer-no-link)
+  # Coverage only where outside data is read (fuzz/coverage_allowlist.txt). The path is
+  # relative to the build folder (where the compiler runs), so ccache hits from clones at
+  # other paths; ccache does not read the list, so its digest is in the flags too.
+  set(allowlist ${CMAKE_SOURCE_DIR}/fuzz/coverage_allowlist.txt)
+  file(RELATIVE_PATH allowlist_from_build ${CMAKE_BINARY_DIR} ${allowlist})
+  file(MD5 ${allowlist} allowlist_md5)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${allowlist})
+  set(skelseg_fuzz_coverage_flags -fsanitize-coverage-allowlist=${allowlist_from_build}
+    -DSKELSEG_COVERAGE_ALLOWLIST_MD5=${allowlist_md5})
 endif()
 if(SKELSEG_SANITIZE)
   if(SKELSEG_SANITIZE MATCHES "thread" AND SKELSEG_SANITIZE MATCHES "address")
@@ -23,7 +33,7 @@ if(SKELSEG_SANITIZE)
   # -O1 (after the build type's -O3, so it wins): sanitized Eigen-heavy files compile 3-5x
   # faster than at -O3, which keeps CI's sanitizer builds within budget.
   add_compile_options(-O1)
-  add_compile_options(${skelseg_sanitize_flags})
+  add_compile_options(${skelseg_sanitize_flags} ${skelseg_fuzz_coverage_flags})
   add_link_options(${skelseg_sanitize_flags})
   # Tests read this to shrink their biggest synthetic cases (sanitizers run 2-15x slower).
   add_compile_definitions(SKELSEG_SANITIZER_BUILD=1)

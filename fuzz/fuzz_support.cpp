@@ -1,9 +1,11 @@
 #include "fuzz_support.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
-#include <fstream>
+#include <cstring>
 #include <stdexcept>
 
 namespace skelseg::fuzz {
@@ -33,10 +35,25 @@ const fs::path& scratch_dir() {
 
 fs::path write_scratch(const std::string& relative, const std::string& bytes) {
   fs::path p = scratch_dir() / relative;
-  fs::create_directories(p.parent_path());
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw std::runtime_error("cannot write " + p.string());
+  // POSIX calls, not std::ofstream: every execution writes its input, and a filebuf's
+  // 8 KB buffer (fresh, quarantined memory under ASan) cost more than the reader under test.
+  int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0 && errno == ENOENT) {
+    fs::create_directories(p.parent_path());
+    fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  }
+  if (fd < 0) throw std::runtime_error("cannot open " + p.string() + ": " + std::strerror(errno));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      throw std::runtime_error("cannot write " + p.string());
+    }
+    done += static_cast<size_t>(n);
+  }
+  ::close(fd);
   return p;
 }
 

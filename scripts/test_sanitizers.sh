@@ -44,7 +44,8 @@ time (cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs")
 # ThreadSanitizer: the executables of the parallel parts and the binaries they run.
 tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
 tsan_tests=(test_integrate_frame test_fuse_truth test_tsdf_vdb test_clean_volume test_fast_marching
-  test_segment_truth test_skin_weights test_pipeline_runner test_pipeline_cache test_skelsegd)
+  test_segment_truth test_skin_weights test_pipeline_runner test_pipeline_cache test_skelsegd
+  test_sanitizers_report)
 stamp "build $tsan"
 cmake -S . -B "$tsan" "${common[@]}" -DSKELSEG_SANITIZE=thread >/dev/null
 time cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"

@@ -137,7 +137,9 @@ TEST_F(ReadAnnotations, MissingExtraAndMisspelledNodes) {
 
 TEST_F(ReadAnnotations, NodeClicks) {
   json doc = valid_humanoid();
-  doc["skeleton"]["nodes"]["l_knee"]["clicks"] = {click(0, 1, 2)};
+  // json::array: a one-element braced list is the element itself under clang (nlohmann's
+  // single-element initializer-list ambiguity), an array under gcc.
+  doc["skeleton"]["nodes"]["l_knee"]["clicks"] = json::array({click(0, 1, 2)});
   expect_error(doc, "/skeleton/nodes/l_knee/clicks", "expected 2 or more clicks");
 
   doc["skeleton"]["nodes"]["l_knee"]["clicks"] = {click(4, 1, 2), click(4, 10, 20), click(4, 3, 3)};
