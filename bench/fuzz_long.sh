@@ -5,7 +5,8 @@
 #   bash bench/fuzz_long.sh [target ...]
 # Env: SKELSEG_FUZZ_BUILD_DIR (default build-asan: configured with SKELSEG_FUZZ=ON, as
 # scripts/test_sanitizers.sh does), SKELSEG_FUZZ_RUNS (default 10000000),
-# SKELSEG_FUZZ_MAX_SECONDS (default 0 = no time limit; else -max_total_time per target).
+# SKELSEG_FUZZ_MAX_SECONDS (default 0 = no time limit; else -max_total_time per target),
+# SKELSEG_FUZZ_JOBS (default 1: targets fuzzed at the same time, one process each).
 # Prints one line per target: executions done, seconds, crashes (artifacts written), and
 # appends them to BUILD/fuzz/long-runs.log. Exit code: 1 if any target found something.
 set -uo pipefail
@@ -21,9 +22,9 @@ if [ ${#targets[@]} -eq 0 ]; then
   done
 fi
 if [ ! -d "$build/fuzz/generated" ]; then bash fuzz/make_corpora.sh "$build"; fi
-status=0
-for t in "${targets[@]}"; do
-  log="$build/fuzz/long-$t.log"
+jobs=${SKELSEG_FUZZ_JOBS:-1}
+campaign() {
+  local t=$1 log="$build/fuzz/long-$1.log" start rc secs execs crashes line
   start=$(date +%s)
   SKELSEG_FUZZ_SECONDS=$max_seconds nice -n 19 bash fuzz/run_target.sh "$build/fuzz/$t" fuzz "$build/fuzz" \
     -runs="$runs" >"$log" 2>&1
@@ -33,6 +34,20 @@ for t in "${targets[@]}"; do
   crashes=$(ls "$build/fuzz/artifacts/$t" 2>/dev/null | wc -l)
   line="$(date -u +%FT%TZ) $t rc=$rc executions=${execs:-?} seconds=$secs artifacts=$crashes"
   echo "$line" | tee -a "$build/fuzz/long-runs.log"
-  if [ $rc -ne 0 ]; then status=1; fi
+  return $rc
+}
+status=0
+running=0
+for t in "${targets[@]}"; do
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || status=1
+    running=$((running - 1))
+  fi
+  campaign "$t" &
+  running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || status=1
+  running=$((running - 1))
 done
 exit $status

@@ -30,10 +30,20 @@ if(SKELSEG_SANITIZE)
   endif()
   list(APPEND skelseg_sanitize_flags -fsanitize=${SKELSEG_SANITIZE} -fno-sanitize-recover=all
     -fno-omit-frame-pointer -g1)
+  if(SKELSEG_SANITIZE MATCHES "undefined")
+    # Third-party header exemptions (tests/sanitizers/ubsan_ignorelist.txt); relative path and
+    # digest for ccache, as for the coverage allowlist.
+    set(ignorelist ${CMAKE_SOURCE_DIR}/tests/sanitizers/ubsan_ignorelist.txt)
+    file(RELATIVE_PATH ignorelist_from_build ${CMAKE_BINARY_DIR} ${ignorelist})
+    file(MD5 ${ignorelist} ignorelist_md5)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ignorelist})
+    list(APPEND skelseg_sanitize_compile_flags -fsanitize-ignorelist=${ignorelist_from_build}
+      -DSKELSEG_UBSAN_IGNORELIST_MD5=${ignorelist_md5})
+  endif()
   # -O1 (after the build type's -O3, so it wins): sanitized Eigen-heavy files compile 3-5x
   # faster than at -O3, which keeps CI's sanitizer builds within budget.
   add_compile_options(-O1)
-  add_compile_options(${skelseg_sanitize_flags} ${skelseg_fuzz_coverage_flags})
+  add_compile_options(${skelseg_sanitize_flags} ${skelseg_fuzz_coverage_flags} ${skelseg_sanitize_compile_flags})
   add_link_options(${skelseg_sanitize_flags})
   # Tests read this to shrink their biggest synthetic cases (sanitizers run 2-15x slower).
   add_compile_definitions(SKELSEG_SANITIZER_BUILD=1)

@@ -278,7 +278,8 @@ TEST(ReadGlbRig, ReadsBackWhatWriteGltfWrote) {
   for (size_t j = 0; j < rig.joints.size(); ++j) {
     EXPECT_EQ(back.joints[j].name, rig.joints[j].name);
     EXPECT_EQ(back.joints[j].parent, rig.joints[j].parent);
-    EXPECT_NEAR((back.joints[j].position - rig.joints[j].position).norm(), 0, 1e-9);
+    // glTF stores joint translations as float32: a micron is far above its rounding.
+    EXPECT_NEAR((back.joints[j].position - rig.joints[j].position).norm(), 0, 1e-6);
   }
   write_text(dir / "report.json", R"({"outputs": {"glb": "c.glb"}, "nodes": {}, "segmentation": {"voxels_per_bone": [4, 2]}})");
   EXPECT_EQ(read_rig_outputs((dir / "report.json").string()).rig.mesh.positions, rig.mesh.positions);

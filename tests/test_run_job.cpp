@@ -208,7 +208,8 @@ TEST_F(RunJob, SecondRunIsAllHitsAndByteIdentical) {
   ASSERT_EQ(r1.exit_code, 0) << r1.output;
   auto r2 = run_cached(out2, cache);
   ASSERT_EQ(r2.exit_code, 0) << r2.output;
-  for (const auto& s : report(out2)["stages"]) {
+  const nlohmann::json second = report(out2);  // named: a range-for over a temporary's member dangles
+  for (const auto& s : second["stages"]) {
     EXPECT_EQ(s["cache"], "hit") << s;
     EXPECT_FALSE(s.contains("why")) << s;
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 #include <vector>
@@ -25,7 +26,9 @@ struct SynthPipelineRun {
   PipelineResult result;  // every node's output by id
 };
 
-// The built-in scan_to_rig pipeline with default options, no cache.
+// The built-in scan_to_rig pipeline with default options, no cache. Diagnosis knob:
+// SKELSEG_TEST_CONFIG='{"format": "skelseg-config/1", ...}' (a config document, as --config
+// takes) runs it with those options instead, e.g. a finer volume.
 inline SynthPipelineRun run_builtin_pipeline(const SynthResult& s) {
   SynthPipelineRun run;
   run.scan = read_scan(s.scan_dir);
@@ -37,7 +40,10 @@ inline SynthPipelineRun run_builtin_pipeline(const SynthResult& s) {
                                                       {"annotations", artifact_type<Annotations>()}});
   run.result = run_pipeline(pipeline,
                             {{"scan", make_artifact(run.scan)}, {"annotations", make_artifact(run.annotations)}},
-                            resolve_stage_options(registry, nullptr, "config"));
+                            std::getenv("SKELSEG_TEST_CONFIG")
+                                ? resolve_stage_options(registry, nlohmann::json::parse(std::getenv("SKELSEG_TEST_CONFIG")),
+                                                        "SKELSEG_TEST_CONFIG")
+                                : resolve_stage_options(registry, nullptr, "config"));
   return run;
 }
 

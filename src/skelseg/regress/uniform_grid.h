@@ -30,8 +30,12 @@ struct UniformGrid {
   bool empty() const { return items.empty(); }
   Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
     Eigen::Vector3i c;
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::min(dims[a] - 1, std::max(0, int(std::floor((p[a] - origin[a]) / cell))));
+    for (int a = 0; a < 3; ++a) {
+      // Clamped as a double before the cast: a far or non-finite point (a broken mesh being
+      // judged) must not reach int() out of range, which is undefined behaviour.
+      const double f = std::floor((p[a] - origin[a]) / cell);
+      c[a] = f >= 0 ? (f < double(dims[a] - 1) ? int(f) : dims[a] - 1) : 0;  // NaN -> 0
+    }
     return c;
   }
   size_t index(int x, int y, int z) const { return (size_t(z) * size_t(dims.y()) + size_t(y)) * size_t(dims.x()) + size_t(x); }
