@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README's test command: installs dependencies, builds with warnings as errors,
-# runs the whole GoogleTest suite through CTest; with SKELSEG_SANITIZERS=1 also the
-# sanitizer builds (scripts/test_sanitizers.sh: the whole suite under ASan+UBSan, the
-# parallel parts under TSan). Exit code: non-zero on any failure.
+# runs the whole GoogleTest suite through CTest, then the sanitizer builds
+# (scripts/test_sanitizers.sh: the whole suite and every fuzz target under ASan+UBSan, the
+# parallel parts under TSan). SKELSEG_SANITIZERS=0 skips the sanitizer stage (a quick local
+# run; CI never sets it). Exit code: non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -17,7 +18,6 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKELSEG_WERROR=ON "
 cmake --build "$build" --parallel "$(nproc)"
 (cd "$build" && ctest --output-on-failure --timeout 900 -j "$(nproc)")
 echo "== release suite done $(date -u +%H:%M:%S)"
-# The sanitizer stage is not yet on by default: no complete run of it (cold, about an hour
-# of builds on the shared 2-core machine) has yet been timed against CI's 90 minutes; see
-# bench/README.md, "The sanitizer stage of CI". SKELSEG_SANITIZERS=1 runs it.
-if [ "${SKELSEG_SANITIZERS:-0}" = "1" ]; then bash scripts/test_sanitizers.sh; fi
+# CI's times for this stage (about 40 minutes with a warm ccache): bench/README.md, "The
+# sanitizer stage of CI".
+if [ "${SKELSEG_SANITIZERS:-1}" != "0" ]; then bash scripts/test_sanitizers.sh; fi
