@@ -11,6 +11,7 @@
 # appends them to BUILD/fuzz/long-runs.log. Exit code: 1 if any target found something.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+source scripts/sanitizer_env.sh
 build=${SKELSEG_FUZZ_BUILD_DIR:-build-asan}
 runs=${SKELSEG_FUZZ_RUNS:-10000000}
 max_seconds=${SKELSEG_FUZZ_MAX_SECONDS:-0}

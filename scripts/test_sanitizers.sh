@@ -25,13 +25,7 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 jobs=$(nproc)
 common=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 -DSKELSEG_BUILD_BENCH=OFF "${launcher[@]}")
-supp="$root/tests/sanitizers"
-# detect_leaks=0: OpenNI2 drivers leak ~9 KB at exit from modules they dlclose, whose stacks
-# LSan cannot name (so no suppression can match them); the capture tests would all fail.
-export ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1"
-export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
-export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+source scripts/sanitizer_env.sh
 
 asan=${SKELSEG_ASAN_BUILD_DIR:-build-asan}
 stamp "build $asan"

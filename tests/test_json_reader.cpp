@@ -1,3 +1,4 @@
+#include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 
 #include <gtest/gtest.h>
@@ -51,4 +52,19 @@ TEST(JsonReader, IntegersAndNumbers) {
 TEST(JsonReader, FileErrors) {
   EXPECT_NE(error_of([] { skelseg::read_json_file("/nonexistent/x.json"); }).find("does not exist"),
             std::string::npos);
+}
+
+// int_of/ints_of: what artifact deserializers read integers with (cache entries are outside
+// data). nlohmann's get<int>() casts a float out of range (undefined) or wraps a big integer.
+TEST(IntOf, TakesIntegersInRangeAndRefusesTheRest) {
+  using nlohmann::json;
+  EXPECT_EQ(skelseg::int_of<int>(json(-7)), -7);
+  EXPECT_EQ(skelseg::int_of<size_t>(json(uint64_t(1) << 40)), size_t(1) << 40);
+  EXPECT_EQ(skelseg::ints_of<int>(json::parse("[0, 1, 2147483647]")), (std::vector<int>{0, 1, 2147483647}));
+  EXPECT_THROW(skelseg::int_of<int>(json::parse("2147483648")), std::out_of_range);
+  EXPECT_THROW(skelseg::int_of<int>(json::parse("5555555555555555555555555555")), std::out_of_range);  // a float
+  EXPECT_THROW(skelseg::int_of<int>(json::parse("2.5")), std::out_of_range);
+  EXPECT_THROW(skelseg::int_of<size_t>(json(-1)), std::out_of_range);
+  EXPECT_THROW(skelseg::int_of<int>(json("3")), std::out_of_range);
+  EXPECT_THROW(skelseg::ints_of<int>(json::parse("{\"a\": 1}")), std::out_of_range);
 }

@@ -21,8 +21,8 @@ GroundPlane ArtifactTraits<GroundPlane>::deserialize(const std::string& bytes) {
   p.normal = vec3_of(j.at("normal"));
   p.offset = j.at("offset").get<double>();
   p.rms = j.at("rms").get<double>();
-  p.inliers = j.at("inliers").get<std::vector<int>>();
-  p.rejected = j.at("rejected").get<std::vector<int>>();
+  p.inliers = ints_of<int>(j.at("inliers"));
+  p.rejected = ints_of<int>(j.at("rejected"));
   return p;
 }
 
@@ -57,15 +57,15 @@ CleanVolume ArtifactTraits<CleanVolume>::deserialize(const std::string& bytes) {
   v.grid = volume_grid_of(h.at("grid"));
   v.truncation = h.at("truncation").get<float>();
   v.cut_height = h.at("cut_height").get<double>();
-  v.ground_layers = h.at("ground_layers").get<int>();
+  v.ground_layers = int_of<int>(h.at("ground_layers"));
   const nlohmann::json& c = h.at("counts");
-  v.counts.ground_removed = c.at("ground_removed").get<size_t>();
-  v.counts.ground_removed_occupied = c.at("ground_removed_occupied").get<size_t>();
-  v.counts.interior_artifacts_removed = c.at("interior_artifacts_removed").get<size_t>();
-  v.counts.filled_unobserved = c.at("filled_unobserved").get<size_t>();
-  v.counts.filled = c.at("filled").get<size_t>();
-  v.counts.solid = c.at("solid").get<size_t>();
-  v.counts.bottom_cap = c.at("bottom_cap").get<size_t>();
+  v.counts.ground_removed = int_of<size_t>(c.at("ground_removed"));
+  v.counts.ground_removed_occupied = int_of<size_t>(c.at("ground_removed_occupied"));
+  v.counts.interior_artifacts_removed = int_of<size_t>(c.at("interior_artifacts_removed"));
+  v.counts.filled_unobserved = int_of<size_t>(c.at("filled_unobserved"));
+  v.counts.filled = int_of<size_t>(c.at("filled"));
+  v.counts.solid = int_of<size_t>(c.at("solid"));
+  v.counts.bottom_cap = int_of<size_t>(c.at("bottom_cap"));
   const size_t n = v.grid.count();
   v.sdf = r.array<float>(n);
   v.solid = r.array<uint8_t>(n);
@@ -92,12 +92,12 @@ SurfaceColors ArtifactTraits<SurfaceColors>::deserialize(const std::string& byte
   nlohmann::json h = r.json();
   SurfaceColors c;
   c.grid = volume_grid_of(h.at("grid"));
-  const size_t n = h.at("colored").get<size_t>();
+  const size_t n = int_of<size_t>(h.at("colored"));
   c.voxel = r.array<int32_t>(n);
   c.color = r.array<std::array<uint8_t, 3>>(n);
   c.weight = r.array<float>(n);
-  c.ground_observed = r.array<int32_t>(h.at("ground_observed").get<size_t>());
-  c.filled_observed_free = r.array<int32_t>(h.at("filled_observed_free").get<size_t>());
+  c.ground_observed = r.array<int32_t>(int_of<size_t>(h.at("ground_observed")));
+  c.filled_observed_free = r.array<int32_t>(int_of<size_t>(h.at("filled_observed_free")));
   r.finish();
   return c;
 }

@@ -31,14 +31,18 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
   }
   std::stringstream buffer;
   buffer << in.rdbuf();
+  return parse_json_text(buffer.str(), path.string());
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& file) {
   try {
-    return nlohmann::json::parse(buffer.str());
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string(), "", std::string("not valid JSON: ") + e.what());
+    throw InputError(file, "", std::string("not valid JSON: ") + e.what());
   } catch (const nlohmann::json::out_of_range& e) {
     // A number too large for a double (1e999): nlohmann names the literal but not
     // its place, so find the literal's line ourselves.
-    std::string what = e.what(), text = buffer.str(), field;
+    std::string what = e.what(), field;
     size_t open = what.find('\''), close = what.rfind('\'');
     if (open != std::string::npos && close > open) {
       size_t at = text.find(what.substr(open + 1, close - open - 1));
@@ -46,7 +50,7 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
         field = "line " + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n'));
       }
     }
-    throw InputError(path.string(), field,
+    throw InputError(file, field,
                      std::string("not valid JSON: a number is out of range (numbers must be "
                                  "finite doubles): ") + e.what());
   }

@@ -18,6 +18,9 @@ namespace skelseg {
 
 // Parses a JSON file; a missing file or a syntax error is an InputError naming it.
 nlohmann::json read_json_file(const std::filesystem::path& path);
+// Parses JSON text read from `file` (the name errors give): a syntax error or a number out
+// of a double's range (1e999) is an InputError naming the file (and the number's line).
+nlohmann::json parse_json_text(const std::string& text, const std::string& file);
 
 class JsonRef {
  public:

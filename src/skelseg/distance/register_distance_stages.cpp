@@ -62,7 +62,7 @@ SolidIndex ArtifactTraits<SolidIndex>::deserialize(const std::string& bytes) {
   SolidIndex index;
   nlohmann::json h = r.json();
   index.grid = volume_grid_of(h.at("grid"));
-  index.dense = r.array<int64_t>(h.at("voxels").get<size_t>());
+  index.dense = r.array<int64_t>(int_of<size_t>(h.at("voxels")));
   index.neighbours = r.array<std::array<int32_t, 6>>(index.dense.size());
   r.finish();
   return index;
@@ -80,7 +80,7 @@ BoneField ArtifactTraits<BoneField>::deserialize(const std::string& bytes) {
   nlohmann::json h = r.json();
   BoneField f;
   f.bone = h.at("bone").get<std::string>();
-  f.seeds = h.at("seeds").get<int64_t>();
+  f.seeds = int_of<int64_t>(h.at("seeds"));
   f.fallback = h.at("fallback").get<bool>();
   f.distance = r.blob_array<float>("bad bone field");
   r.finish();
@@ -101,13 +101,13 @@ Segmentation ArtifactTraits<Segmentation>::deserialize(const std::string& bytes)
   ByteReader r(bytes, "SKSEGM01", "cache");
   nlohmann::json h = r.json();
   Segmentation s;
-  s.unreachable = h.at("unreachable").get<int64_t>();
-  s.adjacent_pairs = h.at("adjacent_pairs").get<int64_t>();
-  s.cut_pairs = h.at("cut_pairs").get<int64_t>();
-  s.cut_threshold = h.at("cut_threshold").get<int32_t>();
-  s.voxels_per_bone = h.at("voxels_per_bone").get<std::vector<int64_t>>();
+  s.unreachable = int_of<int64_t>(h.at("unreachable"));
+  s.adjacent_pairs = int_of<int64_t>(h.at("adjacent_pairs"));
+  s.cut_pairs = int_of<int64_t>(h.at("cut_pairs"));
+  s.cut_threshold = int_of<int32_t>(h.at("cut_threshold"));
+  s.voxels_per_bone = ints_of<int64_t>(h.at("voxels_per_bone"));
   s.fallback_bones = h.at("fallback_bones").get<std::vector<std::string>>();
-  const size_t n = h.at("voxels").get<size_t>();
+  const size_t n = int_of<size_t>(h.at("voxels"));
   s.bone = r.array<int32_t>(n);
   s.cut_mask = r.array<uint8_t>(n);
   r.finish();

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "skelseg/core/byte_buffer.h"
+#include "skelseg/core/json_geometry.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/distance/register_distance_stages.h"
@@ -37,7 +38,7 @@ std::string ArtifactTraits<Mesh>::serialize(const Mesh& m) {
 Mesh ArtifactTraits<Mesh>::deserialize(const std::string& bytes) {
   ByteReader r(bytes, "SKMESH01", "cache");
   nlohmann::json h = r.json();
-  const size_t n = h.at("vertices").get<size_t>(), t = h.at("triangles").get<size_t>();
+  const size_t n = int_of<size_t>(h.at("vertices")), t = int_of<size_t>(h.at("triangles"));
   Mesh m;
   m.positions = r.array<Eigen::Vector3f>(n);
   m.normals = r.array<Eigen::Vector3f>(n);

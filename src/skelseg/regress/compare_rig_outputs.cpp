@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 
+#include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/regress/check_rig_outputs.h"
 #include "skelseg/regress/distances_to_surface.h"
@@ -52,7 +53,7 @@ double relative_change(double now, double base) {
 
 std::vector<int64_t> voxels_per_bone(const nlohmann::json& report) {
   if (!report.contains("segmentation") || !report["segmentation"].contains("voxels_per_bone")) return {};
-  return report["segmentation"]["voxels_per_bone"].get<std::vector<int64_t>>();
+  return ints_of<int64_t>(report["segmentation"]["voxels_per_bone"]);
 }
 
 double number_or(const nlohmann::json& j, const char* key, double fallback) {

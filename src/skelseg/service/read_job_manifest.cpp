@@ -28,12 +28,7 @@ JobSpec read_job_manifest(const fs::path& file, const std::string& display_name,
   if (!in) throw InputError(display_name, "", "cannot read the job manifest");
   std::stringstream text;
   text << in.rdbuf();
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(display_name, "", std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json json = parse_json_text(text.str(), display_name);
   JsonRef root(json, display_name);
   if (!root.is_object()) root.fail("expected a job manifest object (skelseg-job/1)");
   root.only_keys({"format", "scan", "capture", "annotations", "out", "config", "pipeline"});

@@ -29,7 +29,7 @@ Skeleton3d ArtifactTraits<Skeleton3d>::deserialize(const std::string& bytes) {
   nlohmann::json j = nlohmann::json::parse(bytes);
   Skeleton3d s;
   s.tree.names = j.at("names").get<std::vector<std::string>>();
-  s.tree.parent = j.at("parent").get<std::vector<int>>();
+  s.tree.parent = ints_of<int>(j.at("parent"));
   for (const auto& n : j.at("nodes")) {
     SkeletonNode3d node;
     node.name = n.at("name").get<std::string>();

@@ -35,9 +35,9 @@ Rig ArtifactTraits<Rig>::deserialize(const std::string& bytes) {
   Rig rig;
   rig.name = h.at("name").get<std::string>();
   for (const auto& j : h.at("joints"))
-    rig.joints.push_back({j.at("name").get<std::string>(), j.at("parent").get<int>(), vec3_of(j.at("position"))});
+    rig.joints.push_back({j.at("name").get<std::string>(), int_of<int>(j.at("parent")), vec3_of(j.at("position"))});
   rig.mesh = ArtifactTraits<Mesh>::deserialize(r.blob());
-  const size_t n = h.at("vertices").get<size_t>();
+  const size_t n = int_of<size_t>(h.at("vertices"));
   rig.skin.joints = r.array<std::array<uint16_t, kMaxSkinInfluences>>(n);
   rig.skin.weights = r.array<std::array<float, kMaxSkinInfluences>>(n);
   r.finish();
