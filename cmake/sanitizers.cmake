@@ -45,6 +45,13 @@ if(SKELSEG_SANITIZE)
   add_compile_options(-O1)
   add_compile_options(${skelseg_sanitize_flags} ${skelseg_fuzz_coverage_flags} ${skelseg_sanitize_compile_flags})
   add_link_options(${skelseg_sanitize_flags})
+  # SKELSEG_TSAN_TBB_DIR: a ThreadSanitizer-instrumented libtbb (scripts/build_tsan_tbb.sh)
+  # that every executable of this build loads, through DT_RPATH (searched for the
+  # executable's libraries and theirs: OpenVDB's libtbb too). Not LD_LIBRARY_PATH: that would
+  # also reach the uninstrumented tools the tests run (vdb_print), which cannot load it.
+  if(SKELSEG_TSAN_TBB_DIR)
+    add_link_options(-Wl,--disable-new-dtags -Wl,-rpath,${SKELSEG_TSAN_TBB_DIR})
+  endif()
   # Tests read this to shrink their biggest synthetic cases (sanitizers run 2-15x slower).
   add_compile_definitions(SKELSEG_SANITIZER_BUILD=1)
   message(STATUS "skelseg: sanitizers ${SKELSEG_SANITIZE} (${skelseg_sanitize_flags})")

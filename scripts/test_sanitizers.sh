@@ -40,18 +40,11 @@ tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
 tsan_tests=(test_integrate_frame test_fuse_truth test_tsdf_vdb test_clean_volume test_fast_marching
   test_segment_truth test_skin_weights test_pipeline_runner test_pipeline_cache test_skelsegd
   test_sanitizers_report)
-stamp "build $tsan"
-cmake -S . -B "$tsan" "${common[@]}" -DSKELSEG_SANITIZE=thread >/dev/null
-time cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"
 stamp "instrumented libtbb"
 pin=()
+tsan_tbb=(-DSKELSEG_TSAN_TBB_DIR=)
 if tbb_lib=$(bash scripts/build_tsan_tbb.sh); then
-  export LD_LIBRARY_PATH="$tbb_lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-  # The instrumented library must be the one every test process loads.
-  if ! ldd "$tsan/skelseg" | grep -q "libtbb.so.12 => $tbb_lib/"; then
-    echo "test_sanitizers: $tsan/skelseg does not load $tbb_lib/libtbb.so.12" >&2
-    exit 1
-  fi
+  tsan_tbb=(-DSKELSEG_TSAN_TBB_DIR="$tbb_lib")
 else
   # Without an instrumented libtbb TSan reports false races in every parallel_for. Pinned to
   # one CPU TBB starts no worker threads: TSan then checks our own threads only (the DAG
@@ -59,6 +52,19 @@ else
   echo "WARNING: no instrumented libtbb: the TSan tests run on one CPU and do NOT check the" \
     "TBB-parallel loops (fusion, fast marching, ...)" >&2
   pin=(taskset -c 0)
+fi
+stamp "build $tsan"
+cmake -S . -B "$tsan" "${common[@]}" -DSKELSEG_SANITIZE=thread "${tsan_tbb[@]}" >/dev/null
+time cmake --build "$tsan" --parallel "$jobs" --target skelseg skelsegd "${tsan_tests[@]}"
+if [ ${#pin[@]} -eq 0 ]; then
+  # The instrumented library must be the one every test process loads (by rpath).
+  # (ldd's output is taken whole first: grep -q stops reading early, and with pipefail the
+  # SIGPIPE'd ldd would fail the check.)
+  loaded=$(ldd "$tsan/skelseg")
+  if ! grep -qF "libtbb.so.12 => $tbb_lib/" <<<"$loaded"; then
+    echo "test_sanitizers: $tsan/skelseg does not load $tbb_lib/libtbb.so.12" >&2
+    exit 1
+  fi
 fi
 stamp "test $tsan"
 # Only the built executables' tests (the others are listed as <name>_NOT_BUILT).

@@ -139,7 +139,24 @@ TEST(TsdfVdb, SerializedBytesRoundTripInBothFormats) {
   expect_identical(fused_volume(), deserialize_tsdf(stream));
   EXPECT_THROW(deserialize_tsdf(raw.substr(0, raw.size() - 1)), InputError);
   EXPECT_THROW(deserialize_tsdf(raw.substr(0, 20)), InputError);
-  EXPECT_THROW(deserialize_tsdf(stream.substr(0, stream.size() / 2)), InputError);
+  // A stream cut in half: OpenVDB sizes a buffer from the garbage where a leaf's blosc
+  // header should be and fails to allocate it (std::bad_alloc, made an InputError). Under
+  // ThreadSanitizer operator new reports out-of-memory and ends the process instead of
+  // throwing, whatever allocator_may_return_null says, so only the other builds check it.
+#if defined(__SANITIZE_THREAD__)
+  constexpr bool kThreadSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+  constexpr bool kThreadSanitizer = true;
+#else
+  constexpr bool kThreadSanitizer = false;
+#endif
+#else
+  constexpr bool kThreadSanitizer = false;
+#endif
+  if (!kThreadSanitizer) {
+    EXPECT_THROW(deserialize_tsdf(stream.substr(0, stream.size() / 2)), InputError);
+  }
   EXPECT_THROW(deserialize_tsdf("not a volume"), InputError);
 }
 
