@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/png_error_text.h"
 
 namespace skelseg {
 
@@ -21,33 +22,11 @@ struct MemorySource {
   size_t offset;
 };
 
-struct ErrorText {
-  char message[256];
-};
-
 void read_from_memory(png_structp png, png_bytep out, size_t length) {
   auto* source = static_cast<MemorySource*>(png_get_io_ptr(png));
   if (length > source->size - source->offset) png_error(png, "the data ends early (truncated file)");
   std::memcpy(out, source->data + source->offset, length);
   source->offset += length;
-}
-
-// Called by libpng for a fatal error: keep the reason and jump back to decode_guarded.
-[[noreturn]] void on_error(png_structp png, png_const_charp message) {
-  auto* text = static_cast<ErrorText*>(png_get_error_ptr(png));
-  std::snprintf(text->message, sizeof text->message, "%s", message ? message : "unknown libpng error");
-  png_longjmp(png, 1);
-}
-
-// Warnings are about ancillary chunks (a bad CRC, an unknown profile): the pixels are fine,
-// and libpng would print them to stderr.
-void on_warning(png_structp, png_const_charp) {}
-
-bool host_is_little_endian() {
-  const uint16_t one = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
 }
 
 // The output type OpenCV 4.6's PngDecoder::readHeader picks for IMREAD_UNCHANGED.
@@ -64,7 +43,7 @@ int output_type(png_structp png, png_infop info) {
 
 // Everything that can longjmp happens in this frame, which owns no C++ object: the image
 // and the row pointers belong to the caller, as do the libpng structs (destroyed by it).
-// Returns kLibpngError when libpng reported an error (its reason is in the ErrorText).
+// Returns kLibpngError when libpng reported an error (its reason is in the PngErrorText).
 enum class Outcome { kDecoded, kLibpngError, kLayoutBug };
 
 Outcome decode_guarded(png_structp png, png_infop info, MemorySource* source, cv::Mat* image,
@@ -107,8 +86,9 @@ cv::Mat decode_png(const std::string& bytes, const std::string& file, const std:
   if (bytes.size() < 8 || png_sig_cmp(data, 0, 8) != 0) {
     throw InputError(file, field, "not a PNG file (no PNG signature)");
   }
-  ErrorText text{};
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &text, on_error, on_warning);
+  PngErrorText text{};
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, &text, keep_png_error_and_jump, ignore_png_warning);
   if (png == nullptr) throw InternalError("decode_png: libpng cannot allocate a decoder");
   png_infop info = png_create_info_struct(png);
   struct Release {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/png_error_text.h"
 
 namespace skelseg {
 
@@ -16,7 +17,7 @@ namespace {
 
 struct Sink {
   std::string* bytes;
-  char message[256];
+  PngErrorText error;
 };
 
 void write_to_string(png_structp png, png_bytep data, size_t length) {
@@ -31,21 +32,6 @@ void write_to_string(png_structp png, png_bytep data, size_t length) {
 }
 
 void flush_nothing(png_structp) {}
-
-[[noreturn]] void on_error(png_structp png, png_const_charp message) {
-  auto* sink = static_cast<Sink*>(png_get_error_ptr(png));
-  std::snprintf(sink->message, sizeof sink->message, "%s", message ? message : "unknown libpng error");
-  png_longjmp(png, 1);
-}
-
-void on_warning(png_structp, png_const_charp) {}
-
-bool host_is_little_endian() {
-  const uint16_t one = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
 
 // Everything that can longjmp happens in this frame, which owns no C++ object (the rows and
 // the libpng structs belong to the caller). Returns false on a libpng error.
@@ -91,7 +77,7 @@ std::string encode_png(const cv::Mat& image, const PngEncodeOptions& options) {
   }
   std::string bytes;
   Sink sink{&bytes, {}};
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_error, on_warning);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink.error, keep_png_error_and_jump, ignore_png_warning);
   if (png == nullptr) throw InternalError("encode_png: libpng cannot allocate an encoder");
   png_infop info = png_create_info_struct(png);
   struct Release {
@@ -102,7 +88,7 @@ std::string encode_png(const cv::Mat& image, const PngEncodeOptions& options) {
   if (info == nullptr) throw InternalError("encode_png: libpng cannot allocate an encoder");
   std::vector<png_bytep> rows(static_cast<size_t>(image.rows));
   if (!encode_guarded(png, info, &sink, &image, &rows, options.compression_level)) {
-    throw InternalError(std::string("encode_png: libpng failed: ") + sink.message);
+    throw InternalError(std::string("encode_png: libpng failed: ") + sink.error.message);
   }
   return bytes;
 }
