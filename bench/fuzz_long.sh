@@ -26,13 +26,16 @@ if [ ! -d "$build/fuzz/generated" ]; then bash fuzz/make_corpora.sh "$build"; fi
 jobs=${SKELSEG_FUZZ_JOBS:-1}
 campaign() {
   local t=$1 log="$build/fuzz/long-$1.log" start rc secs execs crashes line
+  local before
+  before=$(ls "$build/fuzz/artifacts/$t" 2>/dev/null | wc -l)
   start=$(date +%s)
   SKELSEG_FUZZ_SECONDS=$max_seconds nice -n 19 bash fuzz/run_target.sh "$build/fuzz/$t" fuzz "$build/fuzz" \
     -runs="$runs" >"$log" 2>&1
   rc=$?
   secs=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  crashes=$(ls "$build/fuzz/artifacts/$t" 2>/dev/null | wc -l)
+  # Only this run's findings: earlier runs' crash inputs stay in the folder.
+  crashes=$(( $(ls "$build/fuzz/artifacts/$t" 2>/dev/null | wc -l) - before ))
   line="$(date -u +%FT%TZ) $t rc=$rc executions=${execs:-?} seconds=$secs artifacts=$crashes"
   echo "$line" | tee -a "$build/fuzz/long-runs.log"
   return $rc
