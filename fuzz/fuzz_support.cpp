@@ -57,6 +57,16 @@ fs::path write_scratch(const std::string& relative, const std::string& bytes) {
   return p;
 }
 
+void write_or_remove_scratch(const std::string& relative, const std::string& bytes) {
+  if (!bytes.empty()) {
+    write_scratch(relative, bytes);
+    return;
+  }
+  if (::unlink((scratch_dir() / relative).c_str()) != 0 && errno != ENOENT) {
+    throw std::runtime_error("cannot remove " + (scratch_dir() / relative).string() + ": " + std::strerror(errno));
+  }
+}
+
 fs::path fresh_scratch_folder(const std::string& relative) {
   fs::path p = scratch_dir() / relative;
   fs::remove_all(p);

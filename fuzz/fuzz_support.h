@@ -23,6 +23,10 @@ const std::filesystem::path& scratch_dir();
 // Writes bytes to scratch_dir()/relative (creating folders), replacing any old file.
 std::filesystem::path write_scratch(const std::string& relative, const std::string& bytes);
 
+// write_scratch when `bytes` is not empty, else removes the file (a part left empty means
+// "the file is absent"). Lets a target keep its folder between executions.
+void write_or_remove_scratch(const std::string& relative, const std::string& bytes);
+
 // Removes and recreates scratch_dir()/relative as an empty folder.
 std::filesystem::path fresh_scratch_folder(const std::string& relative);
 
