@@ -113,6 +113,15 @@ TEST_F(JobLimits, AVolumeOverTheBudgetIsRefusedBeforeAnyWork) {
   EXPECT_NE(r.output.find("huger.json:/fusion/volume/resolution"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("4096^3 volume: 3.0 TB"), std::string::npos) << r.output;
 
+  // A resolution beyond int's range (2^32 + 128) must not wrap to a small volume.
+  nlohmann::json wrap = nlohmann::json::parse(read_text(write_config(dir_->path() / "wrap.json", 0)));
+  wrap["fusion"]["volume"]["resolution"] = 4294967424ull;
+  write_text(dir_->path() / "wrap.json", wrap.dump());
+  r = run_skelseg(run_args(dir_->path() / "wrap.json", "wrap_out"));
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("wrap.json:/fusion/volume/resolution"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_->path() / "wrap_out"));
+
   // An explicit budget refuses a job that would otherwise run, and names its source.
   std::vector<std::string> args = run_args(write_config(dir_->path() / "r96.json", 96), "small_budget_out");
   args.push_back("--memory-budget");

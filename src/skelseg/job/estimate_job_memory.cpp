@@ -1,6 +1,7 @@
 #include "skelseg/job/estimate_job_memory.h"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace skelseg {
 
@@ -34,7 +35,12 @@ JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annot
       file = scan.description.string();
       field = "/volume/resolution";
     } else if (v.contains("resolution") && v["resolution"].is_number_integer()) {
-      resolution = v["resolution"].get<int>();
+      // Read wide and clamped: a value beyond int's range must estimate huge, not wrap
+      // (the stage's own range check names the field later).
+      const int64_t wide = v["resolution"].is_number_unsigned() && v["resolution"].get<uint64_t>() > uint64_t(INT32_MAX)
+                               ? int64_t(INT32_MAX)
+                               : v["resolution"].get<int64_t>();
+      resolution = static_cast<int>(std::clamp<int64_t>(wide, 0, INT32_MAX));
       file = config_file;
       field = "/" + node.stage->options_section + "/volume/resolution";
     }
@@ -45,7 +51,9 @@ JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annot
     }
   }
   const uint64_t n = static_cast<uint64_t>(std::max(e.resolution, 0));
-  e.volume_bytes = n * n * n * kBytesPerVoxel;
+  // Saturating: a resolution near int's limit must not wrap the product to a small size.
+  const long double volume = static_cast<long double>(n) * n * n * kBytesPerVoxel;
+  e.volume_bytes = volume >= static_cast<long double>(UINT64_MAX) ? UINT64_MAX : static_cast<uint64_t>(volume);
   e.frame_bytes = kFramesInFlight * kBytesPerPixel * (pixels(scan.depth_intrinsics) + pixels(scan.color_intrinsics)) +
                   static_cast<uint64_t>(scan.frames.size()) * kBytesPerFrameRecord;
   e.skeleton_bytes = static_cast<uint64_t>(annotations.nodes.size()) * kBytesPerNode;

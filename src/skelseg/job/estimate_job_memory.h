@@ -42,7 +42,13 @@ struct JobMemoryEstimate {
   int resolution = 0;           // voxels per edge of the largest volume (0: none)
   std::string resolution_file;  // where the resolution comes from, for messages
   std::string resolution_field;
-  uint64_t total() const { return process_bytes + volume_bytes + frame_bytes + skeleton_bytes; }
+  // Saturating: parts near 2^64 (a resolution near int's limit) must not wrap the sum.
+  uint64_t total() const {
+    uint64_t sum = 0;
+    for (uint64_t part : {process_bytes, volume_bytes, frame_bytes, skeleton_bytes})
+      sum = part > UINT64_MAX - sum ? UINT64_MAX : sum + part;
+    return sum;
+  }
 };
 
 JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annotations,
