@@ -108,8 +108,8 @@ TEST(BoneShape, ContainsAgreesWithTheCrossSectionTruth) {
     const int n = 100000;
     int inside = 0, disagree = 0;
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d p(lo.x() + u(rng) * (hi.x() - lo.x()), lo.y() + u(rng) * (hi.y() - lo.y()),
-                              lo.z() + u(rng) * (hi.z() - lo.z()));
+      const Eigen::Vector3d p{lo.x() + u(rng) * (hi.x() - lo.x()), lo.y() + u(rng) * (hi.y() - lo.y()),
+                              lo.z() + u(rng) * (hi.z() - lo.z())};
       const Profile f = profile_of(c.c1, c.r1, c.c2, c.r2, p);
       const bool truth = truth_inside(f);
       inside += truth;
@@ -129,7 +129,7 @@ TEST(BoneShape, SignedDistanceIsExact) {
   for (const Case& c : cases()) {
     const BoneShape bone(c.c1, c.r1, c.c2, c.r2);
     for (int i = 0; i < 400; ++i) {
-      const Eigen::Vector3d p = 0.5 * (c.c1 + c.c2) + Eigen::Vector3d(g(rng), g(rng), g(rng));
+      const Eigen::Vector3d p = 0.5 * (c.c1 + c.c2) + Eigen::Vector3d{g(rng), g(rng), g(rng)};
       const Profile f = profile_of(c.c1, c.r1, c.c2, c.r2, p);
       const double truth = truth_signed_distance(f);
       ASSERT_NEAR(bone.signed_distance(p), truth, 1e-9) << "at " << p.transpose();

@@ -206,8 +206,8 @@ TEST(FastMarching, AgreesWithTheTextbookImplementationOnIrregularSolids) {
     const VolumeGrid g = make_grid(nx, ny, nz, h);
     std::uniform_real_distribution<double> uni(0, 1);
     std::vector<Eigen::Vector4d> blobs, holes;
-    for (int b = 0; b < 5; ++b) blobs.emplace_back(uni(rng) * nx, uni(rng) * ny, uni(rng) * nz, 4 + 5 * uni(rng));
-    for (int b = 0; b < 6; ++b) holes.emplace_back(uni(rng) * nx, uni(rng) * ny, uni(rng) * nz, 1 + 2 * uni(rng));
+    for (int b = 0; b < 5; ++b) blobs.push_back(Eigen::Vector4d{uni(rng) * nx, uni(rng) * ny, uni(rng) * nz, 4 + 5 * uni(rng)});
+    for (int b = 0; b < 6; ++b) holes.push_back(Eigen::Vector4d{uni(rng) * nx, uni(rng) * ny, uni(rng) * nz, 1 + 2 * uni(rng)});
     auto in = [](const std::vector<Eigen::Vector4d>& set, int i, int j, int k) {
       for (const auto& b : set)
         if (Eigen::Vector3d(i - b[0], j - b[1], k - b[2]).norm() < b[3]) return true;

@@ -42,8 +42,9 @@ TEST(FitGroundPlane, NoisyPointsWithTwentyPercentOutliers) {
   std::vector<bool> is_outlier;
   for (int i = 0; i < 60; ++i) {
     const bool outlier = i % 5 == 0;  // 20 %: clicks that hit the toy, above the ground
-    points.push_back(t.point(spread(rng), spread(rng)) +
-                     (outlier ? off_plane(rng) : noise(rng)) * t.normal);
+    const double a = spread(rng), b = spread(rng);
+    const double height = outlier ? off_plane(rng) : noise(rng);
+    points.push_back(t.point(a, b) + height * t.normal);
     is_outlier.push_back(outlier);
   }
   const GroundPlane plane = fit_ground_plane(points, cameras_above(t), {}, "a.json", "/ground/points");

@@ -15,10 +15,10 @@ TEST(WorldToModel, GroundToYZeroNormalToPlusYRigidRightHanded) {
   std::normal_distribution<double> g(0, 1);
   for (int trial = 0; trial < 50; ++trial) {
     GroundPlane ground;
-    ground.normal = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    ground.normal = Eigen::Vector3d{g(rng), g(rng), g(rng)}.normalized();
     ground.offset = 0.3 * g(rng);
     std::vector<Eigen::Vector3d> nodes;
-    for (int i = 0; i < 5; ++i) nodes.push_back(0.2 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    for (int i = 0; i < 5; ++i) nodes.push_back(0.2 * Eigen::Vector3d{g(rng), g(rng), g(rng)});
     const Eigen::Isometry3d m = world_to_model(ground, nodes);
     const Eigen::Matrix3d r = m.linear();
     EXPECT_NEAR((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-12);

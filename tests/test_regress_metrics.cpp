@@ -72,7 +72,7 @@ TEST(DistancesToSurface, SameAsBruteForceOnARandomMesh) {
     }
   for (int k = 0; k < 5; ++k) t.push_back({k, int(p.size()) - 1 - k * 7, 100 + k});
   std::vector<Eigen::Vector3f> q;
-  for (int k = 0; k < 400; ++k) q.emplace_back(2 * u(rng), 2 * u(rng), 2 * u(rng));
+  for (int k = 0; k < 400; ++k) q.push_back(Eigen::Vector3f{2 * u(rng), 2 * u(rng), 2 * u(rng)});
   const std::vector<double> d = distances_to_surface(q, p, t);
   for (size_t k = 0; k < q.size(); ++k) {
     double best = 1e9;
@@ -102,8 +102,8 @@ TEST(NearestVertices, SameAsBruteForce) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(0, 1);
   std::vector<Eigen::Vector3f> targets, queries;
-  for (int i = 0; i < 2000; ++i) targets.emplace_back(u(rng), u(rng), 0.01f * u(rng));  // a thin slab
-  for (int i = 0; i < 500; ++i) queries.emplace_back(1.5f * u(rng) - 0.25f, 1.5f * u(rng) - 0.25f, u(rng) - 0.5f);
+  for (int i = 0; i < 2000; ++i) targets.push_back(Eigen::Vector3f{u(rng), u(rng), 0.01f * u(rng)});  // a thin slab
+  for (int i = 0; i < 500; ++i) queries.push_back(Eigen::Vector3f{1.5f * u(rng) - 0.25f, 1.5f * u(rng) - 0.25f, u(rng) - 0.5f});
   const std::vector<int32_t> nearest = nearest_vertices(queries, targets);
   for (size_t q = 0; q < queries.size(); ++q) {
     int32_t best = -1;

@@ -95,7 +95,7 @@ TEST(TriangulateNode, TwoViewsWithinTwoMillimetresMoreViewsBetter) {
   double sum2_two = 0, sum2_many = 0;
   const int trials = 40;
   for (int i = 0; i < trials; ++i) {
-    const Eigen::Vector3d truth = world_tilt() * Eigen::Vector3d(box(rng), box(rng), 0.1 + box(rng));
+    const Eigen::Vector3d truth = world_tilt() * Eigen::Vector3d{box(rng), box(rng), 0.1 + box(rng)};
     const TriangulatedNode two = triangulate_node(clicked_node(scan, truth, {1, 3}, &rng, 1.0), scan);
     const double e2 = (two.position - truth).norm();
     EXPECT_LT(e2, 0.002) << "trial " << i;
