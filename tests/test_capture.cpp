@@ -9,6 +9,8 @@
 // system's OpenNI2 setup is never touched.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <unistd.h>
 
 #include <cmath>
@@ -88,7 +90,8 @@ class CaptureTest : public ::testing::Test {
     std::string cmd = "env LD_LIBRARY_PATH='" + (*dir_ / "openni2").string() + "' SKELSEG_SYNTH_LOCKSTEP=1 " + env + " '" +
                       skelseg_binary().string() + "'";
     for (const auto& a : args) cmd += " '" + a + "'";
-    if (args[0] == "capture" || args[0] == "run") cmd += " --stream-timeout 1";
+    const bool timeout_given = std::find(args.begin(), args.end(), "--stream-timeout") != args.end();
+    if ((args[0] == "capture" || args[0] == "run") && !timeout_given) cmd += " --stream-timeout 1";
     return run_shell(cmd + " 2>&1");
   }
   static std::string synth_uri() { return "skelseg-synth:" + (*dir_ / "synth").string(); }
@@ -98,9 +101,14 @@ class CaptureTest : public ::testing::Test {
   static const fs::path& captured() {
     static const fs::path out = [] {
       const fs::path o = *dir_ / "captured";
+      // Every frame the camera has, then stop: on a loaded machine the 1 s without a frame
+      // the other captures here stop at could end this one a frame early while the recorder
+      // still took that frame (live 23 frames, playback 24, seen at load 13-16).
+      const std::string frames = std::to_string(read_scan(*dir_ / "synth").frames.size());
       const CommandResult r = run_with_openni(scans_env(), {"capture", "--device", synth_uri(), "--out", o.string(),
                                                             "--board", (*dir_ / "synth" / "board.json").string(),
-                                                            "--record-oni", (*dir_ / "capture.oni").string()});
+                                                            "--record-oni", (*dir_ / "capture.oni").string(),
+                                                            "--frames", frames, "--stream-timeout", "60"});
       EXPECT_EQ(r.exit_code, 0) << r.output;
       return o;
     }();
@@ -243,7 +251,9 @@ TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
   const CommandResult r = run_with_openni("", {"capture", "--device", oni.string(), "--out",
                                                (*dir_ / "from-oni").string(), "--board",
                                                (*dir_ / "synth" / "board.json").string(), "--calibration",
-                                               (*dir_ / "capture.calibration.json").string()});
+                                               (*dir_ / "capture.calibration.json").string(), "--frames",
+                                               std::to_string(read_scan(*dir_ / "synth").frames.size()),
+                                               "--stream-timeout", "60"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // The played-back scan is the live one: same images, same poses, frame for frame.
   const Scan live = read_scan(captured());
