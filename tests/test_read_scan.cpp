@@ -417,6 +417,22 @@ TEST(ReadScanSevenScenes, SyntheticFolderAndErrors) {
   fs::remove(root / "frame-000002.pose.txt");
   e = error_of([&] { read_scan(root); });
   EXPECT_NE(e.find("frame-000002.pose.txt: file does not exist"), std::string::npos) << e;
+  write_text(root / "frame-000002.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  ASSERT_EQ(read_scan(root).frames.size(), 3u);
+
+  // Names that only look like frames are not frames; two names for one number, or a
+  // number too long for an integer, are errors naming the file.
+  for (const char* other : {"frame-.depth.png", "frame-12a.depth.png", "frame-000003.depth.png.bak", "xframe-4.depth.png"})
+    write_text(root / other, "not a frame");
+  EXPECT_EQ(read_scan(root).frames.size(), 3u);
+  fs::copy_file(root / "frame-000010.depth.png", root / "frame-10.depth.png");
+  e = error_of([&] { read_scan(root); });
+  EXPECT_NE(e.find("frame number 10 is also frame-"), std::string::npos) << e;
+  fs::remove(root / "frame-10.depth.png");
+  write_text(root / "frame-1234567890123456789012.depth.png", "");
+  e = error_of([&] { read_scan(root); });
+  EXPECT_NE(e.find("frame-1234567890123456789012.depth.png: the frame number has more than 18 digits"),
+            std::string::npos) << e;
 }
 
 TEST(ReadScanSevenScenes, RealSample) {

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <sstream>
 
 #include "skelseg/core/error.h"
@@ -344,14 +343,31 @@ Eigen::Isometry3d read_pose_file(const fs::path& file, double tolerance) {
   return to_isometry(m);
 }
 
+// The frame number of "frame-<digits>.depth.png", or nullopt for any other name. Matched by
+// hand, not std::regex: a folder lists thousands of frames, and a number too long for
+// long long is a clear error here instead of std::stoll's out_of_range.
+std::optional<long long> seven_scenes_frame_number(const fs::path& file) {
+  const std::string name = file.filename().string();
+  static const std::string prefix = "frame-", suffix = ".depth.png";
+  if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return std::nullopt;
+  const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) return std::nullopt;
+  if (digits.size() > 18) throw InputError(file.string(), "", "the frame number has more than 18 digits");
+  return std::stoll(digits);
+}
+
 std::map<long long, fs::path> seven_scenes_depth_files(const fs::path& folder) {
-  static const std::regex pattern(R"(frame-(\d+)\.depth\.png)");
   std::map<long long, fs::path> out;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    std::smatch m;
-    std::string name = entry.path().filename().string();
-    if (std::regex_match(name, m, pattern)) out[std::stoll(m[1].str())] = entry.path();
+    const std::optional<long long> number = seven_scenes_frame_number(entry.path());
+    if (!number) continue;
+    const auto [it, added] = out.emplace(*number, entry.path());
+    if (!added)
+      throw InputError(entry.path().string(), "",
+                       "frame number " + std::to_string(*number) + " is also " + it->second.filename().string());
   }
   return out;
 }
