@@ -74,7 +74,8 @@ import json, sys, pathlib
 d = pathlib.Path(sys.argv[1])
 host = json.loads((d / "out-host/report.json").read_text())
 img = json.loads((d / "out-image/report.json").read_text())
-names = lambda r: [(s["stage"], s.get("item")) for s in r["stages"]]
+# The same stages, items and counts (the counts are results: inliers, voxels, vertices, ...).
+names = lambda r: [(s["name"], s.get("item"), s.get("counts")) for s in r["stages"]]
 assert names(host) == names(img), ("stages", names(host), names(img))
 for key in ("glb", "fbx"):
     a = (d / "out-host" / host["outputs"][key]).read_bytes()
@@ -82,5 +83,5 @@ for key in ("glb", "fbx"):
     assert a == b, f"{key}: {len(a)} bytes on the host, {len(b)} in the image, not equal"
 print("outputs equal:", len(host["stages"]), "stages, glb and fbx byte-identical")
 EOF
-size=$(buildah inspect --type image --format '{{.Size}}' "$image" 2>/dev/null || echo "?")
-echo "{\"tool\":\"docker/test_image.sh\",\"result\":\"passed\",\"base_s\":$((t1 - t0)),\"build_s\":$((t2 - t1)),\"run_s\":$((t3 - t2)),\"image_version\":\"$version\",\"image_size_bytes\":\"$size\"}"
+size=$(buildah images --format '{{.Size}}' "$image" 2>/dev/null | head -1)
+echo "{\"tool\":\"docker/test_image.sh\",\"result\":\"passed\",\"base_s\":$((t1 - t0)),\"build_s\":$((t2 - t1)),\"run_s\":$((t3 - t2)),\"image_version\":\"$version\",\"image_size\":\"$size\"}"
