@@ -103,8 +103,9 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
     const double y_min = std::min({screen[tri[0]].y(), screen[tri[1]].y(), screen[tri[2]].y()});
     const double y_max = std::max({screen[tri[0]].y(), screen[tri[1]].y(), screen[tri[2]].y()});
     if (!(y_max >= 0.0) || !(y_min <= H)) continue;  // also drops NaN
-    const int b0 = std::clamp(int(std::floor((y_min - 0.5) / kBandRows)), 0, bands - 1);
-    const int b1 = std::clamp(int(std::floor((y_max - 0.5) / kBandRows)), 0, bands - 1);
+    // Clamped as doubles before the conversion: a vertex far off screen must not overflow an int.
+    const int b0 = int(std::clamp(std::floor((y_min - 0.5) / kBandRows), 0.0, bands - 1.0));
+    const int b1 = int(std::clamp(std::floor((y_max - 0.5) / kBandRows), 0.0, bands - 1.0));
     for (int b = b0; b <= b1; ++b) band_triangles[b].push_back(int32_t(t));
   }
 
@@ -145,12 +146,14 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
       const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
       // The pixel centres the triangle's box holds: most triangles of a fine mesh hold
       // none and end here.
-      const int x0 = std::max(0, int(std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5)));
-      const int x1 = std::min(W - 1, int(std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5)));
-      if (x0 > x1) continue;
-      const int y0 = std::max(row0, int(std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5)));
-      const int y1 = std::min(row1 - 1, int(std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5)));
-      if (y0 > y1) continue;
+      const double x_lo = std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5);
+      const double x_hi = std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5);
+      if (!(x_lo <= x_hi) || x_hi < 0 || x_lo > W - 1) continue;  // also NaN
+      const int x0 = int(std::max(0.0, x_lo)), x1 = int(std::min(W - 1.0, x_hi));
+      const double y_lo = std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5);
+      const double y_hi = std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5);
+      if (!(y_lo <= y_hi) || y_hi < row0 || y_lo > row1 - 1) continue;
+      const int y0 = int(std::max(double(row0), y_lo)), y1 = int(std::min(row1 - 1.0, y_hi));
       const double area = edge(a, b, c);
       if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
       // The three edge functions as a x + b y + c, each from its edge's lower vertex index
