@@ -12,6 +12,7 @@
 #include "skelseg/render/render_mesh.h"
 #include "skelseg/render/voxel_boundary_mesh.h"
 
+#include <cmath>
 #include <map>
 
 namespace {
@@ -140,6 +141,27 @@ TEST(RenderMesh, SmoothNormalsShadeAndBadInputThrows) {
   EXPECT_THROW(render_mesh(m.positions, m.triangles, m.colors, {},
                            RenderView{Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY()}, o),
                std::invalid_argument);
+}
+
+TEST(RenderMesh, NanAndFarOffScreenVerticesAreSkipped) {
+  // A posed rig can throw a vertex far away (or to NaN): its triangles are not drawn, the
+  // rest is, and no pixel range overflows an int (UBSan's float-cast-overflow in the
+  // sanitizer build). The fit box keeps the view on the quad.
+  Tris m;
+  add_quad(m, -1, -1, 1, 1, 0, {255, 255, 255});
+  const int far = int(m.positions.size());
+  m.positions.push_back({-1e30f, 1e30f, 0});
+  m.positions.push_back({std::nanf(""), 0, 0});
+  m.colors.push_back({255, 0, 0});
+  m.colors.push_back({255, 0, 0});
+  m.triangles.push_back({0, 1, far});
+  m.triangles.push_back({1, 2, far + 1});
+  RenderOptions o;
+  o.fit_box = Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
+  const MeshRender r = render_mesh(m.positions, m.triangles, m.colors, {}, front_view(), o);
+  EXPECT_TRUE(std::isfinite(r.depth.at<float>(240, 240)));
+  EXPECT_LT(std::abs(int(r.image.at<cv::Vec3b>(240, 240)[2]) - int(r.image.at<cv::Vec3b>(240, 240)[1])), 2)
+      << "the centre is the white quad's, not a red triangle's";
 }
 
 TEST(RenderMesh, PngBytesDecodeBack) {
