@@ -3,7 +3,8 @@
 # runs the whole GoogleTest suite through CTest, then the sanitizer builds
 # (scripts/test_sanitizers.sh: the whole suite and every fuzz target under ASan+UBSan, the
 # parallel parts under TSan). SKELSEG_SANITIZERS=0 skips the sanitizer stage (a quick local
-# run; CI never sets it). Exit code: non-zero on any failure.
+# run; CI never sets it); SKELSEG_TEST_DOCKER=1 adds the container image's test.
+# Exit code: non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -18,6 +19,13 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKELSEG_WERROR=ON "
 cmake --build "$build" --parallel "$(nproc)"
 (cd "$build" && ctest --output-on-failure --timeout 900 -j "$(nproc)")
 echo "== release suite done $(date -u +%H:%M:%S)"
-# CI's times for this stage (about 40 minutes with a warm ccache): bench/README.md, "The
-# sanitizer stage of CI".
+# CI's times for this stage (about 19 minutes with a warm ccache, 45-50 cold):
+# bench/README.md, "The sanitizer stage of CI".
 if [ "${SKELSEG_SANITIZERS:-1}" != "0" ]; then bash scripts/test_sanitizers.sh; fi
+# The container image (docker/test_image.sh: a real image build, 10-15 minutes) only when
+# asked: SKELSEG_TEST_DOCKER=1. Its exit code 77 means skipped, and says why.
+if [ "${SKELSEG_TEST_DOCKER:-0}" = "1" ]; then
+  rc=0
+  bash docker/test_image.sh || rc=$?
+  if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then exit "$rc"; fi
+fi
