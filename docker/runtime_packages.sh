@@ -16,5 +16,6 @@ owner() {  # the package of one library path; /lib and /usr/lib are the same fol
   return 1
 }
 for exe in "$@"; do
-  ldd "$exe" | awk '/=>/ && $3 ~ /^\// {print $3}' | while read -r lib; do owner "$lib" "$exe"; done
+  ldd "$exe" | awk -v exe="$exe" '/not found/ {print "runtime_packages.sh: " exe ": " $0 > "/dev/stderr"; bad = 1}
+                                  /=>/ && $3 ~ /^\// {print $3} END {exit bad}' | while read -r lib; do owner "$lib" "$exe"; done
 done | sed 's/:.*//' | sort -u

@@ -22,8 +22,17 @@ image=localhost/skelseg:test
 if [ "$(id -u)" -ne 0 ]; then echo "docker/test_image.sh: skipped: needs root for buildah's chroot isolation"; exit 77; fi
 if ! command -v buildah >/dev/null || ! command -v mmdebstrap >/dev/null; then
   if ! command -v apt-get >/dev/null; then echo "docker/test_image.sh: skipped: no buildah/mmdebstrap and no apt-get"; exit 77; fi
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends buildah mmdebstrap >/dev/null
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends buildah mmdebstrap >/dev/null ||
+    { echo "docker/test_image.sh: FAILED: cannot install buildah and mmdebstrap"; exit 1; }
 fi
+fail() { echo "docker/test_image.sh: FAILED: $*"; exit 1; }
+# The image is built from HEAD and compared with the host's build of the working tree: they
+# must be the same sources.
+if [ -n "$(git status --porcelain --untracked-files=no)" ] && [ "${SKELSEG_DOCKER_ALLOW_DIRTY:-0}" != "1" ]; then
+  fail "the working tree has uncommitted changes; the image is built from HEAD (commit, or SKELSEG_DOCKER_ALLOW_DIRTY=1)"
+fi
+host_bin=${SKELSEG_HOST_BINARY:-$repo/build/skelseg}
+[ -x "$host_bin" ] || fail "no host build at $host_bin to compare with (build it, or set SKELSEG_HOST_BINARY)"
 rm -rf "$work"
 mkdir -p "$work"
 
@@ -34,11 +43,14 @@ if ! buildah inspect --type image docker.io/library/debian:12 >/dev/null 2>&1; t
   mmdebstrap --variant=minbase --mode=root bookworm "$work/debian12.tar" \
     "deb http://deb.debian.org/debian bookworm main" \
     "deb http://deb.debian.org/debian bookworm-updates main" \
-    "deb http://deb.debian.org/debian-security bookworm-security main" >"$work/mmdebstrap.log" 2>&1
+    "deb http://deb.debian.org/debian-security bookworm-security main" >"$work/mmdebstrap.log" 2>&1 ||
+    fail "mmdebstrap did not make the Debian 12 base (log: $work/mmdebstrap.log)"
   c=$(buildah from scratch)
-  tar -C "$(buildah mount "$c")" -xf "$work/debian12.tar"
-  buildah config --cmd /bin/bash "$c"
-  buildah commit -q "$c" docker.io/library/debian:12 >/dev/null
+  if ! { tar -C "$(buildah mount "$c")" -xf "$work/debian12.tar" && buildah config --cmd /bin/bash "$c" &&
+    buildah commit -q "$c" docker.io/library/debian:12 >/dev/null; }; then
+    buildah rm "$c" >/dev/null 2>&1 || true
+    fail "the base image could not be imported into buildah"
+  fi
   buildah rm "$c" >/dev/null
   rm -f "$work/debian12.tar"
 fi
@@ -54,15 +66,13 @@ buildah bud --pull=never --layers -f docker/Dockerfile -t "$image" "$work/contex
 }
 t2=$(date +%s)
 
-fail() { echo "docker/test_image.sh: FAILED: $*"; exit 1; }
 c=$(buildah from "$image")
 trap 'buildah rm "$c" >/dev/null 2>&1 || true' EXIT
 version=$(buildah run "$c" -- skelseg --version) || fail "skelseg --version does not run in the image"
 buildah run "$c" -- skelsegd --help >/dev/null || fail "skelsegd --help does not run in the image"
 
 # 3. The same scan through the image and through the host's build.
-host_bin=${SKELSEG_HOST_BINARY:-$repo/build/skelseg}
-[ -x "$host_bin" ] || fail "no host build at $host_bin to compare with (build it, or set SKELSEG_HOST_BINARY)"
+[ "$("$host_bin" --version)" = "$version" ] || fail "the host build says '$("$host_bin" --version)', the image '$version'"
 "$host_bin" synth --out "$work/data/scan" --seed 3 --cameras 24 >/dev/null 2>&1 || fail "host synth failed"
 "$host_bin" run --scan "$work/data/scan" --annotations "$work/data/scan/annotations.json" \
   --out "$work/data/out-host" >"$work/host-run.log" 2>&1 || fail "host run failed (log: $work/host-run.log)"
@@ -83,5 +93,5 @@ for key in ("glb", "fbx"):
     assert a == b, f"{key}: {len(a)} bytes on the host, {len(b)} in the image, not equal"
 print("outputs equal:", len(host["stages"]), "stages, glb and fbx byte-identical")
 EOF
-size=$(buildah images --format '{{.Size}}' "$image" 2>/dev/null | head -1)
+size=$(buildah images --format '{{.Size}}' "$image" 2>/dev/null | head -1) || size=unknown
 echo "{\"tool\":\"docker/test_image.sh\",\"result\":\"passed\",\"base_s\":$((t1 - t0)),\"build_s\":$((t2 - t1)),\"run_s\":$((t3 - t2)),\"image_version\":\"$version\",\"image_size\":\"$size\"}"

@@ -26,6 +26,6 @@ if [ "${SKELSEG_SANITIZERS:-1}" != "0" ]; then bash scripts/test_sanitizers.sh; 
 # asked: SKELSEG_TEST_DOCKER=1. Its exit code 77 means skipped, and says why.
 if [ "${SKELSEG_TEST_DOCKER:-0}" = "1" ]; then
   rc=0
-  bash docker/test_image.sh || rc=$?
+  SKELSEG_HOST_BINARY="${SKELSEG_HOST_BINARY:-$PWD/$build/skelseg}" bash docker/test_image.sh || rc=$?
   if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then exit "$rc"; fi
 fi

@@ -122,6 +122,13 @@ TEST_F(JobLimits, AVolumeOverTheBudgetIsRefusedBeforeAnyWork) {
   EXPECT_NE(r.output.find("wrap.json:/fusion/volume/resolution"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_->path() / "wrap_out"));
 
+  // 2048.0 is the same request as 2048 (the stage's range check takes both).
+  wrap["fusion"]["volume"]["resolution"] = 2048.0;
+  write_text(dir_->path() / "wrap.json", wrap.dump());
+  r = run_skelseg(run_args(dir_->path() / "wrap.json", "wrap_out"));
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("2048^3 volume"), std::string::npos) << r.output;
+
   // An explicit budget refuses a job that would otherwise run, and names its source.
   std::vector<std::string> args = run_args(write_config(dir_->path() / "r96.json", 96), "small_budget_out");
   args.push_back("--memory-budget");

@@ -429,6 +429,10 @@ TEST(ReadScanSevenScenes, SyntheticFolderAndErrors) {
   e = error_of([&] { read_scan(root); });
   EXPECT_NE(e.find("frame number 10 is also frame-"), std::string::npos) << e;
   fs::remove(root / "frame-10.depth.png");
+  // Zero padding of any length is still frame 10.
+  fs::rename(root / "frame-000010.depth.png", root / "frame-0000000000000000000000010.depth.png");
+  fs::rename(root / "frame-000010.pose.txt", root / "frame-0000000000000000000000010.pose.txt");
+  ASSERT_EQ(read_scan(root).frames.size(), 3u);
   write_text(root / "frame-1234567890123456789012.depth.png", "");
   e = error_of([&] { read_scan(root); });
   EXPECT_NE(e.find("frame-1234567890123456789012.depth.png: the frame number has more than 18 digits"),

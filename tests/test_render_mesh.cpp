@@ -144,24 +144,33 @@ TEST(RenderMesh, SmoothNormalsShadeAndBadInputThrows) {
 }
 
 TEST(RenderMesh, NanAndFarOffScreenVerticesAreSkipped) {
-  // A posed rig can throw a vertex far away (or to NaN): its triangles are not drawn, the
-  // rest is, and no pixel range overflows an int (UBSan's float-cast-overflow in the
-  // sanitizer build). The fit box keeps the view on the quad.
+  // A posed rig can throw a vertex far away (or to NaN). A triangle with a NaN corner is not
+  // drawn; one reaching 1e30 m is drawn where it covers pixel centres; no pixel range may
+  // overflow an int on the way (UBSan's float-cast-overflow in the sanitizer build: the old
+  // ranges failed here). The NaN comes first in its triangle, so min/max see it.
   Tris m;
-  add_quad(m, -1, -1, 1, 1, 0, {255, 255, 255});
+  add_quad(m, -0.5f, -0.5f, 0.5f, 0.5f, 0, {255, 255, 255});
   const int far = int(m.positions.size());
-  m.positions.push_back({-1e30f, 1e30f, 0});
+  m.positions.push_back({1e30f, -1e30f, 0});  // below and right of the quad
   m.positions.push_back({std::nanf(""), 0, 0});
   m.colors.push_back({255, 0, 0});
-  m.colors.push_back({255, 0, 0});
+  m.colors.push_back({0, 0, 255});
   m.triangles.push_back({0, 1, far});
-  m.triangles.push_back({1, 2, far + 1});
+  m.triangles.push_back({far + 1, 3, 0});
   RenderOptions o;
   o.fit_box = Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
   const MeshRender r = render_mesh(m.positions, m.triangles, m.colors, {}, front_view(), o);
-  EXPECT_TRUE(std::isfinite(r.depth.at<float>(240, 240)));
-  EXPECT_LT(std::abs(int(r.image.at<cv::Vec3b>(240, 240)[2]) - int(r.image.at<cv::Vec3b>(240, 240)[1])), 2)
-      << "the centre is the white quad's, not a red triangle's";
+  EXPECT_TRUE(std::isfinite(r.depth.at<float>(240, 240))) << "the quad is drawn";
+  // Left of the quad, where only the NaN triangle (corners 3 and 0 on the quad's left edge)
+  // could reach: background.
+  EXPECT_FALSE(std::isfinite(r.depth.at<float>(240, 60)));
+  int blue = 0;
+  for (int y = 0; y < r.image.rows; ++y)
+    for (int x = 0; x < r.image.cols; ++x) {
+      const cv::Vec3b p = r.image.at<cv::Vec3b>(y, x);
+      blue += p[0] > 200 && p[1] < 50 && p[2] < 50;
+    }
+  EXPECT_EQ(blue, 0) << "no pixel takes the NaN vertex's colour";
 }
 
 TEST(RenderMesh, PngBytesDecodeBack) {

@@ -354,8 +354,9 @@ std::optional<long long> seven_scenes_frame_number(const fs::path& file) {
     return std::nullopt;
   const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
   if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) return std::nullopt;
-  if (digits.size() > 18) throw InputError(file.string(), "", "the frame number has more than 18 digits");
-  return std::stoll(digits);
+  const size_t first = std::min(digits.find_first_not_of('0'), digits.size() - 1);  // zero padding is fine
+  if (digits.size() - first > 18) throw InputError(file.string(), "", "the frame number has more than 18 digits");
+  return std::stoll(digits.substr(first));
 }
 
 std::map<long long, fs::path> seven_scenes_depth_files(const fs::path& folder) {

@@ -1,6 +1,7 @@
 #include "skelseg/job/estimate_job_memory.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 namespace skelseg {
@@ -34,13 +35,14 @@ JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annot
       resolution = scan.volume->resolution;
       file = scan.description.string();
       field = "/volume/resolution";
-    } else if (v.contains("resolution") && v["resolution"].is_number_integer()) {
-      // Read wide and clamped: a value beyond int's range must estimate huge, not wrap
-      // (the stage's own range check names the field later).
-      const int64_t wide = v["resolution"].is_number_unsigned() && v["resolution"].get<uint64_t>() > uint64_t(INT32_MAX)
-                               ? int64_t(INT32_MAX)
-                               : v["resolution"].get<int64_t>();
-      resolution = static_cast<int>(std::clamp<int64_t>(wide, 0, INT32_MAX));
+    } else if (v.contains("resolution") && v["resolution"].is_number()) {
+      // Any number the stage's range check takes (2048 or 2048.0), read wide and clamped: a
+      // value beyond int's range must estimate huge, not wrap (the stage names the field later).
+      const nlohmann::json& r = v["resolution"];
+      const double wide = r.is_number_unsigned() ? double(r.get<uint64_t>())
+                          : r.is_number_integer() ? double(r.get<int64_t>())
+                                                  : r.get<double>();
+      resolution = std::isfinite(wide) ? static_cast<int>(std::clamp(std::floor(wide), 0.0, double(INT32_MAX))) : 0;
       file = config_file;
       field = "/" + node.stage->options_section + "/volume/resolution";
     }
