@@ -8,8 +8,9 @@
 # What it checks: the image builds from a clean export of HEAD (git archive: what is
 # committed, not the working tree); `skelseg --version` and `skelsegd --help` run in it; a
 # synthetic scan written on the host runs through the image's `skelseg run` (a bind mount)
-# and gives a report.json whose stages and .glb/.fbx equal a run of the host's build/skelseg
-# on the same scan. Not in CI: a cold image build compiles the project without ccache
+# and through the image's `skelsegd` (a spool job, then SIGTERM), and both give a
+# report.json whose stages and .glb/.fbx equal a run of the host's build/skelseg on the
+# same scan. Not in CI: a cold image build compiles the project without ccache
 # (about 15-25 min on 2 cores). Prints one JSON line of figures; exit code 0 = passed,
 # 1 = a check failed, 77 = skipped (not root, or no apt to install the tools).
 set -euo pipefail
@@ -78,6 +79,16 @@ buildah run "$c" -- skelsegd --help >/dev/null || fail "skelsegd --help does not
   --out "$work/data/out-host" >"$work/host-run.log" 2>&1 || fail "host run failed (log: $work/host-run.log)"
 buildah run -v "$work/data:/data" "$c" -- skelseg run --scan /data/scan --annotations /data/scan/annotations.json \
   --out /data/out-image >"$work/image-run.log" 2>&1 || { tail -20 "$work/image-run.log"; fail "the image's skelseg run failed"; }
+# 4. The daemon in the image: one job through a spool, then SIGTERM (which lets a running
+# job finish and exits 0). The same outputs again.
+mkdir -p "$work/data/spool/incoming"
+printf '{"format": "skelseg-job/1", "scan": "/data/scan", "annotations": "/data/scan/annotations.json", "out": "/data/out-daemon"}\n' \
+  >"$work/data/spool/incoming/job.json"
+buildah run -v "$work/data:/data" "$c" -- timeout 300 sh -c '
+  skelsegd --spool /data/spool --workers 1 --log-format json > /data/skelsegd.log 2>&1 & pid=$!
+  while [ ! -e /data/spool/done/job/report.json ] && [ ! -e /data/spool/failed/job ]; do sleep 0.2; done
+  kill -TERM "$pid"; wait "$pid"' || fail "skelsegd in the image did not end cleanly (log: $work/data/skelsegd.log)"
+[ -e "$work/data/spool/done/job/report.json" ] || fail "the spool job failed in the image: $(cat "$work/data/spool/failed/job/error.json" 2>/dev/null)"
 t3=$(date +%s)
 /usr/bin/python3 - "$work/data" <<'EOF' || fail "the image's outputs differ from the host's"
 import json, sys, pathlib
@@ -92,6 +103,11 @@ for key in ("glb", "fbx"):
     b = (d / "out-image" / img["outputs"][key]).read_bytes()
     assert a == b, f"{key}: {len(a)} bytes on the host, {len(b)} in the image, not equal"
 print("outputs equal:", len(host["stages"]), "stages, glb and fbx byte-identical")
+daemon = json.loads((d / "out-daemon/report.json").read_text())
+assert names(host) == names(daemon), ("daemon stages", names(host), names(daemon))
+for key in ("glb", "fbx"):
+    assert (d / "out-host" / host["outputs"][key]).read_bytes() == (d / "out-daemon" / daemon["outputs"][key]).read_bytes(), key
+print("the daemon's job in the image: the same stages and bytes")
 EOF
 size=$(buildah images --format '{{.Size}}' "$image" 2>/dev/null | head -1) || size=unknown
 echo "{\"tool\":\"docker/test_image.sh\",\"result\":\"passed\",\"base_s\":$((t1 - t0)),\"build_s\":$((t2 - t1)),\"run_s\":$((t3 - t2)),\"image_version\":\"$version\",\"image_size\":\"$size\"}"
