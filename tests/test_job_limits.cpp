@@ -120,6 +120,7 @@ TEST_F(JobLimits, AVolumeOverTheBudgetIsRefusedBeforeAnyWork) {
   r = run_skelseg(run_args(dir_->path() / "wrap.json", "wrap_out"));
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("wrap.json:/fusion/volume/resolution"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("a 4294967424^3 volume"), std::string::npos) << "named as written: " << r.output;
   EXPECT_FALSE(fs::exists(dir_->path() / "wrap_out"));
 
   // 2048.0 is the same request as 2048 (the stage's range check takes both).

@@ -30,9 +30,10 @@ JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annot
     if (!o.is_object() || !o.contains("volume") || !o["volume"].is_object()) continue;
     const nlohmann::json& v = o["volume"];
     int resolution = 0;
-    std::string file, field;
+    std::string file, field, text;
     if (v.value("use_scan_hint", false) && scan.volume) {
       resolution = scan.volume->resolution;
+      text = std::to_string(resolution);
       file = scan.description.string();
       field = "/volume/resolution";
     } else if (v.contains("resolution") && v["resolution"].is_number()) {
@@ -43,6 +44,10 @@ JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annot
                           : r.is_number_integer() ? double(r.get<int64_t>())
                                                   : r.get<double>();
       resolution = std::isfinite(wide) ? static_cast<int>(std::clamp(std::floor(wide), 0.0, double(INT32_MAX))) : 0;
+      // As written, but a whole-number float (2048.0) reads as the integer it means.
+      text = r.is_number_float() && std::isfinite(wide) && wide == std::floor(wide) && std::abs(wide) < 1e18
+                 ? std::to_string(static_cast<long long>(wide))
+                 : r.dump();
       file = config_file;
       field = "/" + node.stage->options_section + "/volume/resolution";
     }
@@ -50,6 +55,7 @@ JobMemoryEstimate estimate_job_memory(const Scan& scan, const Annotations& annot
       e.resolution = resolution;
       e.resolution_file = file;
       e.resolution_field = field;
+      e.resolution_text = text;
     }
   }
   const uint64_t n = static_cast<uint64_t>(std::max(e.resolution, 0));

@@ -42,6 +42,8 @@ struct JobMemoryEstimate {
   int resolution = 0;           // voxels per edge of the largest volume (0: none)
   std::string resolution_file;  // where the resolution comes from, for messages
   std::string resolution_field;
+  std::string resolution_text;  // the resolution as written (a value beyond int's range is
+                                // estimated at int's limit but named as given)
   // Saturating: parts near 2^64 (a resolution near int's limit) must not wrap the sum.
   uint64_t total() const {
     uint64_t sum = 0;

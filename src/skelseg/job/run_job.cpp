@@ -182,7 +182,7 @@ JobResult run_job(const JobSpec& spec) {
       field = "/depth_intrinsics";
     }
     check_memory_budget(memory.total(), budget, file, field,
-                        "this job (a " + std::to_string(memory.resolution) + "^3 volume: " +
+                        "this job (a " + (memory.resolution_text.empty() ? std::to_string(memory.resolution) : memory.resolution_text) + "^3 volume: " +
                             format_bytes(memory.volume_bytes) + "; " + std::to_string(scan.frames.size()) +
                             " frames: " + format_bytes(memory.frame_bytes) + "; " +
                             std::to_string(annotations.nodes.size()) + " nodes: " +
