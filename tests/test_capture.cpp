@@ -273,6 +273,26 @@ TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
   EXPECT_EQ(played.depth_intrinsics.fx, live.depth_intrinsics.fx);
 }
 
+// Refusals after the recording is open close its player before it has run (seen: a
+// SIGSEGV at exit under load, when OpenNI2 was shut down with the player's thread still
+// being cancelled). Repeated, as the crash needed the player's thread to start late.
+TEST_F(CaptureTest, RecordingWithACalibrationOfAnotherSizeIsExitCode2) {
+  captured();
+  nlohmann::json calibration = nlohmann::json::parse(read_text(*dir_ / "capture.calibration.json"));
+  calibration["color_intrinsics"]["width"] = 320;
+  write_text(*dir_ / "other-size.calibration.json", calibration.dump());
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const CommandResult r = run_with_openni(
+        "", {"capture", "--device", (*dir_ / "capture.oni").string(), "--out", (*dir_ / "other-size").string(),
+             "--board", (*dir_ / "synth" / "board.json").string(), "--calibration",
+             (*dir_ / "other-size.calibration.json").string()});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("other-size.calibration.json:/color_intrinsics: is for 320x480 images"), std::string::npos)
+        << r.output;
+  }
+  EXPECT_FALSE(fs::exists(*dir_ / "other-size"));
+}
+
 TEST_F(CaptureTest, NoDeviceIsExitCode2) {
   const CommandResult r = run_with_openni("", {"capture", "--out", (*dir_ / "none").string(), "--board",
                                                (*dir_ / "board.json").string()});

@@ -11,10 +11,19 @@ namespace skelseg {
 
 namespace {
 
-// OpenNI2 is initialised once per process and shut down with the last device (a daemon
-// may capture from several workers).
+// OpenNI2 is initialised once per process and never shut down. Shutting down unloads
+// the drivers, and a driver may still have a thread running: the .oni player's thread
+// sets its own run flag when it first runs, so a device closed before that (a refusal
+// right after opening, on a loaded machine) leaves the thread looping; OpenNI2 cancels
+// it after 3 s, and its unwinding through the unloaded driver crashed the process
+// (SIGSEGV at exit after the refusal's exit code 2 was due). A daemon reuses the one
+// initialisation for every capture.
 std::mutex g_openni_mutex;
-int g_openni_users = 0;
+bool g_openni_initialised = false;
+
+const char* kRecordingNeedsCalibration =
+    "a recording keeps no registration mode: give --calibration with depth_intrinsics and "
+    "depth_to_color (capture --record-oni writes NAME.calibration.json beside NAME.oni)";
 
 std::string openni_reason() {
   const char* e = openni::OpenNI::getExtendedError();
@@ -57,20 +66,28 @@ CaptureDevice::~CaptureDevice() {
   depth.destroy();
   color.destroy();
   device.close();
-  std::lock_guard<std::mutex> lock(g_openni_mutex);
-  if (--g_openni_users == 0) openni::OpenNI::shutdown();
 }
 
 std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool require_registration) {
+  const std::string name = uri.empty() ? std::string("--device") : uri;
+  std::error_code ec;
+  const bool names_recording =
+      !uri.empty() && (std::filesystem::path(uri).extension() == ".oni" || std::filesystem::is_regular_file(uri, ec));
+  if (std::filesystem::path(uri).extension() == ".oni" && !std::filesystem::is_regular_file(uri, ec)) {
+    throw InputError(name, "", "the recording does not exist");
+  }
+  // Known before the file is opened: refused without starting its player at all.
+  if (names_recording && require_registration) throw InputError(name, "registration", kRecordingNeedsCalibration);
   {
     std::lock_guard<std::mutex> lock(g_openni_mutex);
-    if (g_openni_users == 0 && openni::OpenNI::initialize() != openni::STATUS_OK) {
-      throw InternalError("OpenNI2 does not initialise: " + openni_reason());
+    if (!g_openni_initialised) {
+      if (openni::OpenNI::initialize() != openni::STATUS_OK) {
+        throw InternalError("OpenNI2 does not initialise: " + openni_reason());
+      }
+      g_openni_initialised = true;
     }
-    ++g_openni_users;
   }
-  auto dev = std::make_unique<CaptureDevice>();  // from here on, its destructor balances the count
-  const std::string name = uri.empty() ? std::string("--device") : uri;
+  auto dev = std::make_unique<CaptureDevice>();
 
   if (uri.empty()) {
     openni::Array<openni::DeviceInfo> devices;
@@ -82,10 +99,6 @@ std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool 
     dev->uri = devices[0].getUri();
   } else {
     dev->uri = uri;
-  }
-  std::error_code ec;
-  if (std::filesystem::path(dev->uri).extension() == ".oni" && !std::filesystem::is_regular_file(dev->uri, ec)) {
-    throw InputError(name, "", "the recording does not exist");
   }
   if (dev->device.open(dev->uri.c_str()) != openni::STATUS_OK) {
     throw InputError(name, "", "the OpenNI2 device does not open: " + openni_reason());
@@ -140,8 +153,7 @@ std::unique_ptr<CaptureDevice> open_capture_device(const std::string& uri, bool 
     if (!dev->registered) {
       throw InputError(name, "registration",
                        dev->is_recording
-                           ? "a recording keeps no registration mode: give --calibration with depth_intrinsics and "
-                             "depth_to_color (capture --record-oni writes NAME.calibration.json beside NAME.oni)"
+                           ? kRecordingNeedsCalibration
                            : "the device cannot register depth to colour: give --calibration with "
                              "depth_intrinsics and depth_to_color");
     }

@@ -13,10 +13,11 @@
 //      principal point at the image centre; no distortion: OpenNI2 reports none);
 //      the depth stream's intrinsics likewise; depth_scale from the depth pixel format
 //      (1000 for 1 mm, 10000 for 100 um). Destroying it stops the streams, closes the
-//      device and shuts OpenNI2 down.
+//      device (OpenNI2 itself stays initialised for the process: see the .cpp).
 // Errors (InputError, exit code 2, naming the device): no device found, the device
 //      does not open, it has no colour (or no depth) stream, a stream does not start,
-//      depth-to-colour registration is needed but not supported.
+//      depth-to-colour registration is needed but not supported (for a recording,
+//      refused before the file is opened).
 //      (A stream that does not start is the caller's to report.)
 #pragma once
 
