@@ -16,6 +16,9 @@ option(SKELSEG_BUILD_BENCH "Build the benchmarks" ON)
 
 # Sanitizer and fuzzing builds (CI: build-asan, build-tsan; see cmake/sanitizers.cmake).
 set(SKELSEG_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+# jemalloc with transparent huge pages for what ships (skelseg, skelsegd) and the benchmarks
+# that time it: src/apps/malloc_conf.cpp says why. Never with sanitizers (they own malloc).
+option(SKELSEG_JEMALLOC "Link the executables and benchmarks with jemalloc" ON)
 option(SKELSEG_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 include(${CMAKE_SOURCE_DIR}/cmake/sanitizers.cmake)
 
@@ -74,14 +77,26 @@ target_include_directories(skelseg_synth_driver PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(skelseg_synth_driver SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(skelseg_synth_driver PRIVATE opencv_core PNG::PNG JPEG::JPEG nlohmann_json::nlohmann_json)
 
+if(SKELSEG_JEMALLOC AND NOT SKELSEG_SANITIZE)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+endif()
+function(skelseg_use_jemalloc target)
+  if(SKELSEG_JEMALLOC AND NOT SKELSEG_SANITIZE)
+    target_sources(${target} PRIVATE ${CMAKE_SOURCE_DIR}/src/apps/malloc_conf.cpp)
+    target_link_libraries(${target} PRIVATE PkgConfig::JEMALLOC)
+  endif()
+endfunction()
+
 add_executable(skelseg src/apps/skelseg.cpp)
 target_compile_options(skelseg PRIVATE ${SKELSEG_WARNINGS})
 target_link_libraries(skelseg PRIVATE libskelseg CLI11::CLI11)
+skelseg_use_jemalloc(skelseg)
 
 # The spool daemon (src/skelseg/service/).
 add_executable(skelsegd src/apps/skelsegd.cpp)
 target_compile_options(skelsegd PRIVATE ${SKELSEG_WARNINGS})
 target_link_libraries(skelsegd PRIVATE libskelseg CLI11::CLI11)
+skelseg_use_jemalloc(skelsegd)
 
 if(SKELSEG_BUILD_TESTS OR SKELSEG_FUZZ)
   enable_testing()
@@ -133,5 +148,6 @@ if(SKELSEG_BUILD_BENCH)
     add_executable(${name} ${src})
     target_compile_options(${name} PRIVATE ${SKELSEG_WARNINGS})
     target_link_libraries(${name} PRIVATE libskelseg)
+    skelseg_use_jemalloc(${name})
   endforeach()
 endif()

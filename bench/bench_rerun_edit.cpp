@@ -7,9 +7,10 @@
 // voxels, the three wall times, edit / cold, and the edit run's stages that took over
 // 5 ms, with their cache status; output writes too.
 // girth 1.55 is the paper's Bear_white2 size (about 265k solid voxels at 128^3).
-// Usage: bench_rerun_edit [girth=1.55] [threads=2] [work_dir=/tmp/skelseg-bench-edit]
+// Usage: bench_rerun_edit [girth=1.55] [threads=2] [work_dir=/tmp/skelseg-bench-edit] [edits=5]
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   const double girth = argc > 1 ? std::atof(argv[1]) : 1.55;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const fs::path work = argc > 3 ? fs::path(argv[3]) : fs::path("/tmp/skelseg-bench-edit");
+  const int edits = argc > 4 ? std::max(1, std::atoi(argv[4])) : 5;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   setup_logging(LogFormat::kHuman, LogLevel::kWarn);
   fs::remove_all(work);
@@ -50,12 +52,24 @@ int main(int argc, char** argv) {
 
   nlohmann::json ann;
   std::ifstream(scan.annotations) >> ann;
-  auto& radius = ann["skeleton"]["nodes"]["l_elbow"]["radius"];
-  radius = radius.get<double>() * 1.1;
-  const fs::path edited = work / "edited.json";
-  std::ofstream(edited) << ann.dump(1);
-  const nlohmann::json edit = run(edited, "out-edit");
+  const double radius0 = ann["skeleton"]["nodes"]["l_elbow"]["radius"].get<double>();
+  std::vector<nlohmann::json> edit_reports;
+  fs::path edited;
+  double factor = 1;
+  for (int k = 0; k < edits; ++k) {
+    factor *= 1.1;
+    ann["skeleton"]["nodes"]["l_elbow"]["radius"] = radius0 * factor;
+    edited = work / ("edited-" + std::to_string(k) + ".json");
+    std::ofstream(edited) << ann.dump(1);
+    edit_reports.push_back(run(edited, "out-edit"));
+  }
   const nlohmann::json again = run(edited, "out-again");
+  std::vector<double> each;
+  for (const auto& r : edit_reports) each.push_back(r["wall_s"].get<double>());
+  std::vector<size_t> order(each.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return each[a] < each[b]; });
+  const nlohmann::json& edit = edit_reports[order[order.size() / 2]];
 
   nlohmann::json slow = nlohmann::json::array();
   int bones_rerun = 0;
@@ -72,6 +86,7 @@ int main(int argc, char** argv) {
                          {"mesh_vertices", cold["mesh"]["vertices"]},
                          {"cold_s", c},
                          {"edit_s", e},
+                         {"edit_s_each", each},
                          {"all_hits_s", a},
                          {"edit_over_cold", e / c},
                          {"bones_rerun", bones_rerun},

@@ -11,6 +11,7 @@ build_packages=(
   libtinygltf-dev libboost-iostreams-dev
   libopenni2-dev libopencv-contrib-dev
   libpng-dev libjpeg62-turbo-dev zlib1g-dev  # our PNG/JPEG codec (src/skelseg/io/decode_*.cpp)
+  libjemalloc-dev  # the executables' allocator, with transparent huge pages (src/apps/malloc_conf.cpp)
   clang-14 libclang-rt-14-dev  # sanitizer and libFuzzer builds (scripts/test_sanitizers.sh)
 )
 # Tools the tests and benchmarks use as judges or peers.
