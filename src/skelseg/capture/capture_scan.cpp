@@ -4,11 +4,13 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "skelseg/capture/aruco_board.h"
 #include "skelseg/capture/open_capture_device.h"
@@ -141,6 +143,11 @@ CaptureResult capture_scan(const CaptureOptions& o) {
         recorder.start() != openni::STATUS_OK) {
       throw InputError(o.record_oni->string(), "", std::string("cannot record: ") + openni::OpenNI::getExtendedError());
     }
+    // OpenNI2's Recorder::start() only queues the start for its writer thread, and drops
+    // every frame that arrives before that thread has taken it: a recording then lacked
+    // the first depth frame now and then (seen in 3 of 6 runs once the process ran
+    // faster). The streams are not started yet, so no frame can be lost while we wait.
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
 
   // Read pairs until max_frames or the end of the stream.

@@ -63,6 +63,16 @@ void choose_depth_mode(openni::Device& device, openni::VideoStream& depth, const
 CaptureDevice::~CaptureDevice() {
   depth.stop();
   color.stop();
+  if (is_recording) {
+    // The .oni player's thread walks its list of streams without a lock, and destroying
+    // a stream frees it (a use after free: SIGSEGV as a played capture ended, about 1 run
+    // in 20 with jemalloc). Closing the device first stops that thread; the file driver
+    // then cannot free its two stream objects (a few hundred bytes per recording played).
+    device.close();
+    depth.destroy();
+    color.destroy();
+    return;
+  }
   depth.destroy();
   color.destroy();
   device.close();
