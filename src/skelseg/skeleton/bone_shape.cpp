@@ -9,19 +9,18 @@ namespace skelseg {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-// Distance from q to the arc of the circle (centre, radius) spanning polar angles
-// [from, to] (radians, within [0, pi]); q lies in the upper half-plane.
+// Distance from q to the arc of the circle (centre, radius) between the unit directions
+// `from` and `to` (polar angles within [0, pi], from < to); q lies in the upper
+// half-plane, so its polar angle is within the arc when its cosine is between theirs
+// (the cosine falls monotonically over [0, pi]): no trigonometry.
 double distance_to_arc(const Eigen::Vector2d& q, const Eigen::Vector2d& centre, double radius,
-                       double from, double to) {
+                       const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   const Eigen::Vector2d rel = q - centre;
   const double rho = rel.norm();
   if (rho == 0) return radius;
-  const double angle = std::atan2(rel.y(), rel.x());
-  if (angle >= from && angle <= to) return std::abs(rho - radius);
-  const Eigen::Vector2d a = centre + radius * Eigen::Vector2d(std::cos(from), std::sin(from));
-  const Eigen::Vector2d b = centre + radius * Eigen::Vector2d(std::cos(to), std::sin(to));
+  if (rel.x() <= from.x() * rho && rel.x() >= to.x() * rho) return std::abs(rho - radius);
+  const Eigen::Vector2d a = centre + radius * from;
+  const Eigen::Vector2d b = centre + radius * to;
   return std::min((q - a).norm(), (q - b).norm());
 }
 
@@ -88,9 +87,10 @@ double BoneShape::signed_distance(const Eigen::Vector3d& p) const {
   const Eigen::Vector2d o1(0, 0), o2(length, 0);
   const Eigen::Vector2d normal(-sin_alpha, cos_alpha);  // outward normal of the tangent line
   const Eigen::Vector2d t1 = o1 + r1 * normal, t2 = o2 + r2 * normal;
-  const double tangent_angle = std::atan2(normal.y(), normal.x());  // pi/2 + alpha
-  const double d = std::min({distance_to_arc(q, o1, r1, tangent_angle, kPi),
-                             distance_to_arc(q, o2, r2, 0.0, tangent_angle),
+  // The sphere caps beyond the tangent line: around c1 from the normal's direction (polar
+  // angle pi/2 + alpha) to pi, around c2 from 0 to the normal's.
+  const Eigen::Vector2d back(-1, 0), ahead(1, 0);
+  const double d = std::min({distance_to_arc(q, o1, r1, normal, back), distance_to_arc(q, o2, r2, ahead, normal),
                              distance_to_segment(q, t1, t2)});
   return contains(p) ? -d : d;
 }
