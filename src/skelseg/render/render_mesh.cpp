@@ -1,5 +1,6 @@
 #include "skelseg/render/render_mesh.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -89,25 +90,54 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
 
   std::vector<Eigen::Vector2d> screen(n);
   std::vector<double> depth(n);
-  for (size_t v = 0; v < n; ++v) {
-    const Eigen::Vector3d p = positions[v].cast<double>();
-    screen[v] = proj.to_pixel(p);
-    depth[v] = proj.depth(p);
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      const Eigen::Vector3d p = positions[v].cast<double>();
+      screen[v] = proj.to_pixel(p);
+      depth[v] = proj.depth(p);
+    }
+  });
 
-  // Bin triangles into horizontal bands (in triangle order, so each band is deterministic).
+  // Bin the triangles that hold a pixel centre into horizontal bands. Most triangles of a
+  // fine mesh hold none (a 174k-vertex toy in 480x480 has ~3 triangles per pixel) and end
+  // here, and with options.cull_back_faces so do those facing away. Chunks of triangles
+  // are binned in parallel and concatenated in chunk order, so each band lists its
+  // triangles in triangle order whatever the thread count.
   const int bands = (H + kBandRows - 1) / kBandRows;
+  const size_t chunk = 16384, chunks = (triangles.size() + chunk - 1) / chunk;
+  std::vector<std::vector<std::vector<int32_t>>> chunk_bands(chunks, std::vector<std::vector<int32_t>>(bands));
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    std::vector<std::vector<int32_t>>& lists = chunk_bands[c];
+    const size_t t_end = std::min(triangles.size(), (c + 1) * chunk);
+    for (size_t t = c * chunk; t < t_end; ++t) {
+      const auto& tri = triangles[t];
+      const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &q = screen[tri[2]];
+      // The pixel centres the triangle's box holds (also drops NaN and off-screen).
+      const double x_lo = std::ceil(std::min({a.x(), b.x(), q.x()}) - 0.5);
+      const double x_hi = std::floor(std::max({a.x(), b.x(), q.x()}) - 0.5);
+      if (!(x_lo <= x_hi) || x_hi < 0 || x_lo > W - 1) continue;
+      const double y_lo = std::ceil(std::min({a.y(), b.y(), q.y()}) - 0.5);
+      const double y_hi = std::floor(std::max({a.y(), b.y(), q.y()}) - 0.5);
+      if (!(y_lo <= y_hi) || y_hi < 0 || y_lo > H - 1) continue;
+      if (options.cull_back_faces) {
+        // Screen y points down: a triangle counter-clockwise as seen by the camera has a
+        // negative edge() area here.
+        if (!(edge(a, b, q) < 0)) continue;
+      }
+      // Clamped as doubles before the conversion: a vertex far off screen must not overflow an int.
+      const int b0 = int(std::clamp(std::floor(y_lo / kBandRows), 0.0, bands - 1.0));
+      const int b1 = int(std::clamp(std::floor(y_hi / kBandRows), 0.0, bands - 1.0));
+      for (int band = b0; band <= b1; ++band) lists[band].push_back(int32_t(t));
+    }
+  });
   std::vector<std::vector<int32_t>> band_triangles(bands);
-  for (size_t t = 0; t < triangles.size(); ++t) {
-    const auto& tri = triangles[t];
-    const double y_min = std::min({screen[tri[0]].y(), screen[tri[1]].y(), screen[tri[2]].y()});
-    const double y_max = std::max({screen[tri[0]].y(), screen[tri[1]].y(), screen[tri[2]].y()});
-    if (!(y_max >= 0.0) || !(y_min <= H)) continue;  // also drops NaN
-    // Clamped as doubles before the conversion: a vertex far off screen must not overflow an int.
-    const int b0 = int(std::clamp(std::floor((y_min - 0.5) / kBandRows), 0.0, bands - 1.0));
-    const int b1 = int(std::clamp(std::floor((y_max - 0.5) / kBandRows), 0.0, bands - 1.0));
-    for (int b = b0; b <= b1; ++b) band_triangles[b].push_back(int32_t(t));
-  }
+  tbb::parallel_for(0, bands, [&](int band) {
+    size_t count = 0;
+    for (const auto& lists : chunk_bands) count += lists[band].size();
+    band_triangles[band].reserve(count);
+    for (const auto& lists : chunk_bands)
+      band_triangles[band].insert(band_triangles[band].end(), lists[band].begin(), lists[band].end());
+  });
 
   out.depth = cv::Mat(H, W, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
   out.image = cv::Mat(H, W, CV_8UC3,
@@ -204,8 +234,8 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
             rgb += w[k] * Eigen::Vector3d(colors[tri[k]][0], colors[tri[k]][1], colors[tri[k]][2]);
         }
         rgb = (rgb * shade).cwiseMax(0.0).cwiseMin(255.0);
-        row[x] = cv::Vec3b(uint8_t(std::lround(rgb.z())), uint8_t(std::lround(rgb.y())),
-                           uint8_t(std::lround(rgb.x())));
+        // Rounded half up (as lround: the values are in [0, 255]), without a libm call.
+        row[x] = cv::Vec3b(uint8_t(rgb.z() + 0.5), uint8_t(rgb.y() + 0.5), uint8_t(rgb.x() + 0.5));
       }
     }
   });

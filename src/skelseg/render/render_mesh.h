@@ -47,6 +47,10 @@ struct RenderOptions {
   // When set, this model-frame box (not the mesh) is fitted to the image: renders of
   // several poses then share one scale and placement.
   std::optional<Eigen::AlignedBox3d> fit_box;
+  // Skip triangles facing away from the camera (CCW = front, as the mesh's outward
+  // normals). For closed, outward-oriented surfaces only, where a back face is always
+  // behind a front face: the picture is the same, at about half the work.
+  bool cull_back_faces = false;
 };
 
 // Model frame -> image: pixel x = scale * (p . right) + offset_x, pixel y = offset_y -

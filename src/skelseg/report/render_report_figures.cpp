@@ -78,6 +78,7 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
   render.width = render.height = options.image_size;
   const std::vector<std::array<uint8_t, 3>> by_bone = bone_colors(mesh);
   render.fit_box = box_of(mesh.positions);
+  render.cull_back_faces = true;  // the mesh's parts are closed and outward (mesh_with_cuts)
 
   // 1. The mesh by bone.
   auto mesh_by_bone = [&] {
@@ -127,20 +128,25 @@ std::vector<ReportSection> render_report_figures(const ReportFigureInputs& in, c
          "seen as free space by some frame, yet unreachable from outside: now solid"},
         {"cuts", &cut, {230, 20, 20}, front_view(), "solid voxels on either side of a cut (bones 3+ apart)"}};
     s.figures.resize(std::size(layers));
-    tbb::parallel_for(size_t(0), std::size(layers), [&](size_t k) {
+    auto draw = [&](size_t k, const MeshRender& base, const RenderOptions& o) {
       const Layer& l = layers[k];
-      RenderOptions o = render;
-      o.fit_box = box_of(mesh.positions);
-      if (l.mask == &ground) {  // the floor reaches beyond the toy: fit both
-        const SolidIndex g = make_solid_index(grid, ground);
-        for (int32_t id = 0; id < g.size(); ++id)
-          o.fit_box->extend(in.world_to_model * g.center_world(id));
-      }
-      const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, l.view, o);
       size_t voxels = 0;
       const cv::Mat image = xray(base, grid, *l.mask, in.world_to_model, l.rgb, l.view, o, &voxels);
       s.figures[k] = {l.title, std::to_string(voxels) + " voxels: " + l.what, encode_png(image)};
-    });
+    };
+    // The floor reaches beyond the toy: its picture fits both. The other two layers share
+    // one render of the mesh (front view, fitted to the mesh).
+    auto ground_layer = [&] {
+      RenderOptions o = render;
+      const SolidIndex g = make_solid_index(grid, ground);
+      for (int32_t id = 0; id < g.size(); ++id) o.fit_box->extend(in.world_to_model * g.center_world(id));
+      draw(0, render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, layers[0].view, o), o);
+    };
+    auto front_layers = [&] {
+      const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, front_view(), render);
+      tbb::parallel_for(size_t(1), std::size(layers), [&](size_t k) { draw(k, base, render); });
+    };
+    tbb::parallel_invoke(ground_layer, front_layers);
   };
 
   // 3. Nodes reprojected on the annotated colour frames.
