@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "skelseg/core/error.h"
@@ -219,6 +220,29 @@ JobResult run_job(const JobSpec& spec) {
   if (!partial)  // a partial run reads nothing back: its results stay in the cache
     for (const auto& [kind, id] : pipeline.outputs)
       if (kind != "tsdf_vdb" || spec.write_volume) settings.read_before_return.push_back(id);
+  // The rig exports are encoded and written as soon as the rig is ready, beside the
+  // stages still running (the report's figures): each is a core's work for ~0.1 s.
+  struct RigFile {
+    std::string kind, file;
+    double wall_s = 0;
+  };
+  std::map<std::string, std::vector<RigFile>> rig_files;  // pipeline node id -> its exports
+  if (!partial)
+    for (const auto& [kind, id] : pipeline.outputs)
+      if (kind == "glb" || kind == "fbx") rig_files[id].push_back({kind, output_file_name(kind, scan.name)});
+  settings.on_output = [&](const std::string& id, const ArtifactPtr& artifact) {
+    auto it = rig_files.find(id);
+    if (it == rig_files.end()) return;
+    const Rig& rig = value_of<Rig>(*artifact);
+    std::vector<RigFile>& files = it->second;
+    tbb::parallel_for(size_t(0), files.size(), [&](size_t k) {
+      RigFile& f = files[k];
+      const auto write_start = std::chrono::steady_clock::now();
+      const std::string path = (spec.out / f.file).string();  // named in errors
+      out_folder->write_file(f.file, f.kind == "glb" ? glb_bytes(rig, path, scan.name) : fbx_bytes(rig, path, scan.name));
+      f.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+    });
+  };
   settings.on_event = [&spec, &with_job](const StageEvent& e) {
     if (e.kind == StageEvent::Kind::started) {
       log_event(LogLevel::kDebug, "stage_started", "stage " + e.id + (e.item.empty() ? "" : " [" + e.item + "]") + " started",
@@ -260,12 +284,6 @@ JobResult run_job(const JobSpec& spec) {
   auto since = [](std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  struct RigFile {
-    std::string kind, file;
-    const Rig* rig;
-    double wall_s = 0;
-  };
-  std::vector<RigFile> rig_files;  // encoded side by side below: each is one core's work
   for (const auto& [kind, id] : pipeline.outputs) {
     if (kind == "tsdf_vdb" && !spec.write_volume) continue;
     std::string file = output_file_name(kind, scan.name);
@@ -279,21 +297,15 @@ JobResult run_job(const JobSpec& spec) {
       write_tsdf_vdb(out.staging() / file, value_of<TsdfVolume>(*artifact));
       write_s[kind] = {{"wall_s", since(write_start)}};
     } else if (kind == "glb" || kind == "fbx") {
-      rig_files.push_back({kind, file, &value_of<Rig>(*artifact)});
+      // Written by settings.on_output while the pipeline ran.
+      for (const RigFile& f : rig_files.at(id))
+        if (f.kind == kind) write_s[kind] = {{"wall_s", f.wall_s}};
     } else if (kind == "html") {
       html_figures = &value_of<ReportFigures>(*artifact);  // written last: it shows the whole report
     }
     outputs[kind] = file;
     job.outputs[kind] = spec.out / file;
   }
-  tbb::parallel_for(size_t(0), rig_files.size(), [&](size_t k) {
-    RigFile& f = rig_files[k];
-    const auto write_start = std::chrono::steady_clock::now();
-    const std::string path = (spec.out / f.file).string();  // named in errors
-    out.write_file(f.file, f.kind == "glb" ? glb_bytes(*f.rig, path, scan.name) : fbx_bytes(*f.rig, path, scan.name));
-    f.wall_s = since(write_start);
-  });
-  for (const RigFile& f : rig_files) write_s[f.kind] = {{"wall_s", f.wall_s}};
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   job.report = {{"format", "skelseg-report/1"},
                 {"name", scan.name},

@@ -278,7 +278,27 @@ class Runner {
       }
       for (size_t c : nodes_[i].consumers)
         if (nodes_[c].pending.fetch_sub(1) == 1) launch(c);
+      if (!settings_.on_output || !returns_output(i) || cancelled_.load()) return;
+      try {
+        const ArtifactPtr& output = nodes_[i].output;
+        if (auto* c = dynamic_cast<const CollectionArtifact*>(output.get())) {
+          for (const auto& name : c->items()) c->at(name).resolved();
+        } else {
+          output->resolved();
+        }
+        settings_.on_output(pipeline_.nodes[i].id, output);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex_);
+        if (!error_) error_ = std::current_exception();
+        cancelled_.store(true);
+      }
     });
+  }
+
+  bool returns_output(size_t i) const {
+    const std::string& id = pipeline_.nodes[i].id;
+    return nodes_[i].output && std::find(settings_.read_before_return.begin(), settings_.read_before_return.end(),
+                                         id) != settings_.read_before_return.end();
   }
 
   void execute(size_t i) {

@@ -48,6 +48,12 @@ struct RunSettings {
   // says "corrupt". A hit read later that proves corrupt is recomputed too, with a
   // warning in the log, but its record (already returned) still says "hit".
   std::vector<std::string> read_before_return;
+  // Called once for each node id in read_before_return as soon as that node's output is
+  // ready (read, if a cache hit), with the id and the output, on one of the run's worker
+  // threads while other stages may still run; run_pipeline returns only after every call
+  // has returned, and an exception from it fails the run as a stage's would (without
+  // naming a stage). For a job's exports: a rig is encoded while the report renders.
+  std::function<void(const std::string& id, const ArtifactPtr& output)> on_output;
   // Called on every stage (item) start and finish, never concurrently with itself.
   std::function<void(const StageEvent&)> on_event;
   // Non-empty: run only these node ids and what they need (upstream); the rest is skipped.
