@@ -8,6 +8,7 @@
 // 5 ms, with their cache status; output writes too.
 // girth 1.55 is the paper's Bear_white2 size (about 265k solid voxels at 128^3).
 // Usage: bench_rerun_edit [girth=1.55] [threads=2] [work_dir=/tmp/skelseg-bench-edit] [edits=5]
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -40,13 +41,23 @@ int main(int argc, char** argv) {
   o.girth = girth;
   const SynthResult scan = synth_scan(o, work / "scan");
 
+  // CPU seconds (user + system, every thread) of each run beside its wall time: on a
+  // shared 2-core machine the work done is steadier than the wall clock.
+  auto cpu_seconds = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
   auto run = [&](const fs::path& annotations, const char* out) {
     JobSpec spec;
     spec.scan = scan.scan_dir;
     spec.annotations = annotations;
     spec.out = work / out;
     spec.cache = work / "cache";
-    return run_job(spec).report;
+    const double cpu0 = cpu_seconds();
+    nlohmann::json report = run_job(spec).report;
+    report["bench_cpu_s"] = cpu_seconds() - cpu0;
+    return report;
   };
   const nlohmann::json cold = run(scan.annotations, "out-cold");
 
@@ -64,8 +75,13 @@ int main(int argc, char** argv) {
     edit_reports.push_back(run(edited, "out-edit"));
   }
   const nlohmann::json again = run(edited, "out-again");
-  std::vector<double> each;
-  for (const auto& r : edit_reports) each.push_back(r["wall_s"].get<double>());
+  std::vector<double> each, each_cpu;
+  for (const auto& r : edit_reports) {
+    each.push_back(r["wall_s"].get<double>());
+    each_cpu.push_back(r["bench_cpu_s"].get<double>());
+  }
+  std::vector<double> sorted_cpu = each_cpu;
+  std::sort(sorted_cpu.begin(), sorted_cpu.end());
   std::vector<size_t> order(each.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return each[a] < each[b]; });
@@ -87,6 +103,9 @@ int main(int argc, char** argv) {
                          {"cold_s", c},
                          {"edit_s", e},
                          {"edit_s_each", each},
+                         {"cold_cpu_s", cold["bench_cpu_s"]},
+                         {"edit_cpu_s", sorted_cpu[sorted_cpu.size() / 2]},
+                         {"edit_cpu_s_each", each_cpu},
                          {"all_hits_s", a},
                          {"edit_over_cold", e / c},
                          {"bones_rerun", bones_rerun},
