@@ -285,3 +285,52 @@ TEST(PipelineRunner, EveryStageRunsExactlyOnce) {
     EXPECT_EQ(toys::value(res.outputs.at("t199")), 7);
   }
 }
+
+// A returned output reaches on_output as soon as it is ready, while other stages still
+// run (here: stage y waits until the callback for "a" is inside at the same time), once,
+// and only for the ids the caller reads.
+TEST(PipelineRunner, OnOutputGetsAReturnedOutputWhileOtherStagesRun) {
+  StageRegistry r;
+  toys::register_toys(r);
+  Rendezvous rv;
+  add_meet_stages(r, rv);
+  Pipeline p = parse_pipeline(json::parse(R"({"pipeline": "t", "stages": [
+      {"id": "a", "stage": "add", "inputs": ["one", "two"]},
+      {"id": "y", "stage": "meet", "inputs": ["one"]}]})"),
+                              "p.json", r, kSources);
+  RunSettings settings;
+  settings.threads = 2;
+  settings.read_before_return = {"a"};
+  std::mutex m;
+  std::vector<std::string> calls;
+  double seen = 0;
+  settings.on_output = [&](const std::string& id, const ArtifactPtr& output) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      calls.push_back(id);
+      seen = toys::value(output);
+    }
+    if (!rv.arrive()) throw InternalError("on_output did not run beside stage y");
+  };
+  PipelineResult res = run_pipeline(p, toy_sources(), {}, settings);
+  EXPECT_EQ(calls, std::vector<std::string>{"a"});
+  EXPECT_EQ(seen, 5);
+  EXPECT_EQ(toys::value(res.outputs.at("y")), 2);
+}
+
+TEST(PipelineRunner, AFailingOnOutputFailsTheRunWithItsError) {
+  StageRegistry r;
+  toys::register_toys(r);
+  Pipeline p = parse_pipeline(json::parse(kToyPipeline), "p.json", r, kSources);
+  RunSettings settings;
+  settings.read_before_return = {"d"};
+  settings.on_output = [](const std::string&, const ArtifactPtr&) {
+    throw InputError("out/toy.glb", "", "no space left on device");
+  };
+  try {
+    run_pipeline(p, toy_sources(), resolve_stage_options(r, nullptr, ""), settings);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "out/toy.glb: no space left on device");
+  }
+}
