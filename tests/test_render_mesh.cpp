@@ -105,6 +105,46 @@ TEST(RenderMesh, NearerTriangleHidesTheFartherInAnyOrder) {
   }
 }
 
+// Back-face culling: a face turned away from the camera is not drawn; a closed outward
+// surface (an L of voxels: concave, so faces hide faces) looks the same with it, from the
+// standard views and an oblique one.
+TEST(RenderMesh, CullingDropsFacesTurnedAwayAndKeepsAClosedMeshsPicture) {
+  Tris quad;
+  add_quad(quad, -0.5f, -0.5f, 0.5f, 0.5f, 0.0f, {255, 0, 0});  // faces +Z
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.cull_back_faces = true;
+  const RenderView from_behind{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY()};
+  EXPECT_TRUE(std::isfinite(render_mesh(quad.positions, quad.triangles, quad.colors, {}, front_view(), o)
+                                .depth.at<float>(32, 32)));
+  EXPECT_FALSE(std::isfinite(render_mesh(quad.positions, quad.triangles, quad.colors, {}, from_behind, o)
+                                 .depth.at<float>(32, 32)))
+      << "seen from behind, the quad is culled";
+
+  VolumeGrid g;
+  g.dims = Eigen::Vector3i(6, 6, 6);
+  g.voxel_size = 0.01;
+  std::vector<uint8_t> mask(g.count(), 0);
+  for (int k = 1; k < 5; ++k)
+    for (int j = 1; j < 5; ++j)
+      for (int i = 1; i < 5; ++i)
+        if (i < 3 || j < 3) mask[g.index(i, j, k)] = 1;
+  const Mesh m = voxel_boundary_mesh(make_solid_index(g, mask), Eigen::Isometry3d::Identity());
+  const std::vector<std::array<uint8_t, 3>> colors(m.positions.size(), {90, 160, 220});
+  const RenderView oblique{Eigen::Vector3d(-0.6, -0.5, -1.0), Eigen::Vector3d::UnitY()};
+  for (const RenderView& view : {front_view(), side_view(), top_view(), oblique}) {
+    RenderOptions both;
+    both.width = both.height = 200;
+    const MeshRender all = render_mesh(m.positions, m.triangles, colors, {}, view, both);
+    both.cull_back_faces = true;
+    const MeshRender culled = render_mesh(m.positions, m.triangles, colors, {}, view, both);
+    cv::Mat differs;
+    cv::compare(all.depth, culled.depth, differs, cv::CMP_NE);
+    EXPECT_EQ(cv::countNonZero(differs), 0) << "view " << view.direction.transpose();
+    EXPECT_EQ(cv::norm(all.image, culled.image, cv::NORM_INF), 0.0) << "view " << view.direction.transpose();
+  }
+}
+
 TEST(RenderMesh, ViewConventionsAndSharedFit) {
   const Eigen::Vector3d left(1, 0, 0), front(0, 0, 1), up(0, 1, 0);
   Tris m;
