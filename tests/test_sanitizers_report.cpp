@@ -2,8 +2,8 @@
 // process (a gtest death test, re-executed from scratch) must end that process with the
 // sanitizer's report. If these pass, a real bug of the same kind in any other test fails
 // that test, and CI. In the release build they skip (nothing would catch the bugs).
-//   ASan+UBSan build (build-asan): a heap-buffer-overflow, a use after free, and a signed
-//     integer overflow (UBSan).
+//   ASan+UBSan build (build-asan): a heap-buffer-overflow, a use after free, a signed
+//     integer overflow (UBSan), and a leak (LeakSanitizer, at exit).
 //   TSan build (build-tsan): a data race between two std::threads, and one between the
 //     iterations of a tbb::parallel_for (only seen with the instrumented libtbb that
 //     scripts/test_sanitizers.sh puts on LD_LIBRARY_PATH; skipped on one CPU, where TBB
@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+
+#include <sys/wait.h>
 
 #include <chrono>
 #include <climits>
@@ -59,6 +61,18 @@ volatile int opaque_big = INT_MAX;
   (void)b;
 }
 
+// A block no pointer reaches any more by the time the process exits.
+int* volatile leaked = nullptr;
+[[maybe_unused]] __attribute__((noinline)) void lose_a_block() {
+  leaked = new int[16];
+  leaked[opaque_index] = 1;
+  leaked = nullptr;
+}
+[[maybe_unused]] void leak_and_exit() {
+  lose_a_block();
+  std::exit(0);  // LeakSanitizer checks at exit
+}
+
 [[maybe_unused]] void race_two_threads() {
   static int shared = 0;
   auto bump = [] {
@@ -96,6 +110,10 @@ TEST_F(SanitizersReport, AddressSanitizerStopsAUseAfterFree) {
 }
 TEST_F(SanitizersReport, UndefinedBehaviorSanitizerStopsASignedOverflow) {
   EXPECT_DEATH(overflow_a_signed_int(), "runtime error: signed integer overflow");
+}
+TEST_F(SanitizersReport, LeakSanitizerFailsAProcessThatLeaks) {
+  auto failed = [](int status) { return !(WIFEXITED(status) && WEXITSTATUS(status) == 0); };
+  EXPECT_EXIT(leak_and_exit(), failed, "LeakSanitizer: detected memory leaks");
 }
 #elif defined(SKELSEG_TEST_TSAN)
 TEST_F(SanitizersReport, ThreadSanitizerStopsARaceBetweenThreads) {
