@@ -1,8 +1,10 @@
 #include "skelseg/mesh/register_mesh_stages.h"
 
-#include "skelseg/cleanup/register_cleanup_stages.h"
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 
+#include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/core/byte_buffer.h"
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/error.h"
@@ -99,9 +101,14 @@ void register_mesh_stages(StageRegistry& registry) {
       relabel = relabel_by_bone_shapes(mesh, bone_shapes_of(skeleton), frame.world_to_model, bone_graph_distances(skeleton.tree),
                                        options.cut_threshold, margin_voxels * clean.grid.voxel_size);
     }
-    vertex_normals(mesh);
-    const size_t uncoloured = sample_fused_colors(in.value<SurfaceColors>("colors"), frame.world_to_model, mesh);
-    const MeshEdgeCheck edges = check_mesh_edges(mesh);
+    // The closedness check reads only the triangles: it runs beside normals and colours.
+    size_t uncoloured = 0;
+    MeshEdgeCheck edges;
+    tbb::parallel_invoke([&] { edges = check_mesh_edges(mesh); },
+                         [&] {
+                           vertex_normals(mesh);
+                           uncoloured = sample_fused_colors(in.value<SurfaceColors>("colors"), frame.world_to_model, mesh);
+                         });
     if (!edges.watertight())
       throw InternalError("mesh_with_cuts produced a mesh that is not closed (" + std::to_string(edges.open_edges) +
                           " open, " + std::to_string(edges.overshared_edges) + " overshared, " +

@@ -13,10 +13,40 @@ namespace skelseg {
 
 namespace {
 
-// colour_at(dense index, rgb out) -> the voxel's colour weight (0: none).
+// Which blocks of kBlock^3 voxels hold a coloured voxel: a vertex whose whole search cube
+// lies in blocks without one gets the fallback at once. Those are the cut-sheet vertices
+// deep in the solid (about 9k of the 266k-voxel toy's 174k), each of which searched all
+// 343 voxels of its cube in vain: most of this function's time.
+constexpr int kBlockShift = 2, kBlock = 1 << kBlockShift;
+
+struct ColouredBlocks {
+  Eigen::Vector3i dims;  // blocks per axis
+  std::vector<uint8_t> any;
+  explicit ColouredBlocks(const VolumeGrid& grid)
+      : dims(((grid.dims.array() + (kBlock - 1)) / kBlock).matrix()), any(size_t(dims.prod()), 0) {}
+  void mark(const VolumeGrid& grid, size_t voxel) {
+    const size_t nx = size_t(grid.dims.x()), ny = size_t(grid.dims.y());
+    const int i = int(voxel % nx), j = int((voxel / nx) % ny), k = int(voxel / (nx * ny));
+    any[(size_t(k >> kBlockShift) * dims.y() + (j >> kBlockShift)) * dims.x() + (i >> kBlockShift)] = 1;
+  }
+  // Any coloured voxel in the voxel box lo..hi (inclusive, clamped to the grid)?
+  bool any_in(Eigen::Vector3i lo, Eigen::Vector3i hi, const Eigen::Vector3i& grid_dims) const {
+    lo = lo.cwiseMax(0);
+    hi = hi.cwiseMin(grid_dims - Eigen::Vector3i::Ones());
+    if ((lo.array() > hi.array()).any()) return false;
+    for (int bk = lo.z() >> kBlockShift; bk <= hi.z() >> kBlockShift; ++bk)
+      for (int bj = lo.y() >> kBlockShift; bj <= hi.y() >> kBlockShift; ++bj)
+        for (int bi = lo.x() >> kBlockShift; bi <= hi.x() >> kBlockShift; ++bi)
+          if (any[(size_t(bk) * dims.y() + bj) * dims.x() + bi]) return true;
+    return false;
+  }
+};
+
+// colour_at(dense index, rgb out) -> the voxel's colour weight (0: none); `blocks` marks
+// every block holding a voxel of positive weight.
 template <class ColourAt>
-size_t sample_colors(const VolumeGrid& grid, ColourAt colour_at, const Eigen::Isometry3d& world_to_model,
-                     Mesh& mesh, const SampleColorOptions& options) {
+size_t sample_colors(const VolumeGrid& grid, ColourAt colour_at, const ColouredBlocks& blocks,
+                     const Eigen::Isometry3d& world_to_model, Mesh& mesh, const SampleColorOptions& options) {
   const Eigen::Isometry3d model_to_world = world_to_model.inverse();
   const Eigen::Vector3i& dims = grid.dims;
   auto inside = [&](int i, int j, int k) {
@@ -53,7 +83,9 @@ size_t sample_colors(const VolumeGrid& grid, ColourAt colour_at, const Eigen::Is
         return a.z() != b.z() ? a.z() < b.z() : a.y() != b.y() ? a.y() < b.y() : a.x() < b.x();
       };
       const int r = options.search_voxels;
-      for (int shell = 0; shell <= r; ++shell) {
+      const Eigen::Vector3i reach = Eigen::Vector3i::Constant(r);
+      const bool hopeless = !blocks.any_in(centre - reach, centre + reach, dims);
+      for (int shell = 0; shell <= r && !hopeless; ++shell) {
         for (int dk = -shell; dk <= shell; ++dk)
           for (int dj = -shell; dj <= shell; ++dj) {
             const bool face = std::abs(dk) == shell || std::abs(dj) == shell;
@@ -98,7 +130,10 @@ size_t sample_fused_colors(const TsdfVolume& volume, const Eigen::Isometry3d& wo
       for (int ch = 0; ch < 3; ++ch) rgb[ch] = volume.color[3 * idx + ch];
     return w;
   };
-  return sample_colors(volume.grid, colour_at, world_to_model, mesh, options);
+  ColouredBlocks blocks(volume.grid);
+  for (size_t idx = 0; idx < volume.color_weight.size(); ++idx)
+    if (volume.color_weight[idx] > 0) blocks.mark(volume.grid, idx);
+  return sample_colors(volume.grid, colour_at, blocks, world_to_model, mesh, options);
 }
 
 size_t sample_fused_colors(const SurfaceColors& colors, const Eigen::Isometry3d& world_to_model, Mesh& mesh,
@@ -109,14 +144,18 @@ size_t sample_fused_colors(const SurfaceColors& colors, const Eigen::Isometry3d&
   // (8 per vertex, up to 343 for a cut-sheet vertex's nearest-colour search) then cost
   // what the TSDF's own arrays cost.
   std::vector<int32_t> entry_of(colors.grid.count(), -1);
-  for (size_t e = 0; e < colors.voxel.size(); ++e) entry_of[size_t(colors.voxel[e])] = int32_t(e);
+  ColouredBlocks blocks(colors.grid);
+  for (size_t e = 0; e < colors.voxel.size(); ++e) {
+    entry_of[size_t(colors.voxel[e])] = int32_t(e);
+    if (colors.weight[e] > 0) blocks.mark(colors.grid, size_t(colors.voxel[e]));
+  }
   auto colour_at = [&](size_t idx, uint8_t* rgb) {
     const int32_t e = entry_of[idx];
     if (e < 0) return 0.0f;
     for (int ch = 0; ch < 3; ++ch) rgb[ch] = colors.color[size_t(e)][ch];
     return colors.weight[size_t(e)];
   };
-  return sample_colors(colors.grid, colour_at, world_to_model, mesh, options);
+  return sample_colors(colors.grid, colour_at, blocks, world_to_model, mesh, options);
 }
 
 }  // namespace skelseg
