@@ -1,9 +1,10 @@
 // One-node edit against a cold run (issue 6 item 1), in process (run_job, as skelsegd
 // runs jobs; the executable's own start-up, about 0.15 s of dynamic loading, is not in
 // it). A synthetic humanoid scan is run cold into an empty cache; then l_elbow's radius
-// is scaled by 1.1 in annotations.json and the job rerun with the same cache (only
-// shoulder->elbow and elbow->wrist fields should rerun, plus the stages that depend on
-// every bone); then rerun unchanged (every stage a hit). Prints one JSON line: solid
+// is scaled in annotations.json (edit k by 1.05, 0.95, 1.10, 0.90, ...: each of the first 26
+// edits new, and none growing the node out of the fusion volume) and the job rerun with the
+// same cache (only shoulder->elbow and elbow->wrist fields should rerun, plus the stages
+// that depend on every bone); then rerun unchanged (every stage a hit). Prints one JSON line: solid
 // voxels, the three wall times, edit / cold, and the edit run's stages that took over
 // 5 ms, with their cache status; output writes too.
 // girth 1.55 is the paper's Bear_white2 size (about 265k solid voxels at 128^3).
@@ -66,9 +67,9 @@ int main(int argc, char** argv) {
   const double radius0 = ann["skeleton"]["nodes"]["l_elbow"]["radius"].get<double>();
   std::vector<nlohmann::json> edit_reports;
   fs::path edited;
-  double factor = 1;
   for (int k = 0; k < edits; ++k) {
-    factor *= 1.1;
+    const double step = 0.05 * (k / 2 + 1);
+    const double factor = k % 2 == 0 ? 1 + step : std::max(0.3, 1 - step);
     ann["skeleton"]["nodes"]["l_elbow"]["radius"] = radius0 * factor;
     edited = work / ("edited-" + std::to_string(k) + ".json");
     std::ofstream(edited) << ann.dump(1);
