@@ -177,6 +177,8 @@ TEST(RenderMesh, SmoothNormalsShadeAndBadInputThrows) {
   EXPECT_EQ(dark.image.at<cv::Vec3b>(240, 240)[0], 0);
   m.triangles.push_back({0, 1, 9});
   EXPECT_THROW(render_mesh(m.positions, m.triangles, m.colors, {}, front_view(), o), std::invalid_argument);
+  m.triangles.back() = {0, -1, 1};
+  EXPECT_THROW(render_mesh(m.positions, m.triangles, m.colors, {}, front_view(), o), std::invalid_argument);
   m.triangles.pop_back();
   EXPECT_THROW(render_mesh(m.positions, m.triangles, m.colors, {},
                            RenderView{Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY()}, o),

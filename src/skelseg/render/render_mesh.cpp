@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -79,9 +80,6 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
     throw std::invalid_argument("render_mesh: image of " + std::to_string(options.width) + "x" +
                                 std::to_string(options.height) + " with margin " +
                                 std::to_string(options.margin) + " leaves no room");
-  for (const auto& t : triangles)
-    for (int32_t v : t)
-      if (v < 0 || size_t(v) >= n) throw std::invalid_argument("render_mesh: triangle index out of range");
 
   MeshRender out;
   out.projection = fit_projection(positions, view, options);
@@ -101,16 +99,24 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
   // Bin the triangles that hold a pixel centre into horizontal bands. Most triangles of a
   // fine mesh hold none (a 174k-vertex toy in 480x480 has ~3 triangles per pixel) and end
   // here, and with options.cull_back_faces so do those facing away. Chunks of triangles
-  // are binned in parallel and concatenated in chunk order, so each band lists its
-  // triangles in triangle order whatever the thread count.
+  // are binned in parallel; a band walks the chunks' lists in chunk order, so it sees its
+  // triangles in triangle order whatever the thread count. The indices are checked here
+  // too: a separate pass over the triangles (memory-bound on these machines) was a third
+  // of a render.
   const int bands = (H + kBandRows - 1) / kBandRows;
   const size_t chunk = 16384, chunks = (triangles.size() + chunk - 1) / chunk;
   std::vector<std::vector<std::vector<int32_t>>> chunk_bands(chunks, std::vector<std::vector<int32_t>>(bands));
+  std::atomic<bool> bad_index{false};
   tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
     std::vector<std::vector<int32_t>>& lists = chunk_bands[c];
     const size_t t_end = std::min(triangles.size(), (c + 1) * chunk);
     for (size_t t = c * chunk; t < t_end; ++t) {
       const auto& tri = triangles[t];
+      // A negative index is a huge unsigned one.
+      if (size_t(uint32_t(tri[0])) >= n || size_t(uint32_t(tri[1])) >= n || size_t(uint32_t(tri[2])) >= n) {
+        bad_index.store(true, std::memory_order_relaxed);
+        continue;
+      }
       const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &q = screen[tri[2]];
       // The pixel centres the triangle's box holds (also drops NaN and off-screen).
       const double x_lo = std::ceil(std::min({a.x(), b.x(), q.x()}) - 0.5);
@@ -130,14 +136,7 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
       for (int band = b0; band <= b1; ++band) lists[band].push_back(int32_t(t));
     }
   });
-  std::vector<std::vector<int32_t>> band_triangles(bands);
-  tbb::parallel_for(0, bands, [&](int band) {
-    size_t count = 0;
-    for (const auto& lists : chunk_bands) count += lists[band].size();
-    band_triangles[band].reserve(count);
-    for (const auto& lists : chunk_bands)
-      band_triangles[band].insert(band_triangles[band].end(), lists[band].begin(), lists[band].end());
-  });
+  if (bad_index.load()) throw std::invalid_argument("render_mesh: triangle index out of range");
 
   out.depth = cv::Mat(H, W, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
   out.image = cv::Mat(H, W, CV_8UC3,
@@ -171,39 +170,41 @@ MeshRender render_mesh(const std::vector<Eigen::Vector3f>& positions,
   };
   tbb::parallel_for(0, bands, [&](int band) {
     const int row0 = band * kBandRows, row1 = std::min(H, row0 + kBandRows);
-    for (int32_t t : band_triangles[band]) {
-      const auto& tri = triangles[t];
-      const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
-      // The pixel centres the triangle's box holds: most triangles of a fine mesh hold
-      // none and end here.
-      const double x_lo = std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5);
-      const double x_hi = std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5);
-      if (!(x_lo <= x_hi) || x_hi < 0 || x_lo > W - 1) continue;  // also NaN
-      const int x0 = int(std::max(0.0, x_lo)), x1 = int(std::min(W - 1.0, x_hi));
-      const double y_lo = std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5);
-      const double y_hi = std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5);
-      if (!(y_lo <= y_hi) || y_hi < row0 || y_lo > row1 - 1) continue;
-      const int y0 = int(std::max(double(row0), y_lo)), y1 = int(std::min(row1 - 1.0, y_hi));
-      const double area = edge(a, b, c);
-      if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
-      // The three edge functions as a x + b y + c, each from its edge's lower vertex index
-      // (negated exactly for the other orientation, so shared edges still split pixel
-      // centres without gaps); inside = all of them on the area's side, no division.
-      const EdgeFunction e0 = edge_function(tri[1], tri[2]), e1 = edge_function(tri[2], tri[0]),
-                         e2 = edge_function(tri[0], tri[1]);
-      const double s = area > 0 ? 1.0 : -1.0, inv_area = 1.0 / area;
-      const double d0 = depth[tri[0]], d1 = depth[tri[1]], d2 = depth[tri[2]];
-      for (int y = y0; y <= y1; ++y) {
-        float* zrow = out.depth.ptr<float>(y);
-        const double py = y + 0.5;
-        for (int x = x0; x <= x1; ++x) {
-          const double px = x + 0.5;
-          const double w0 = e0.at(px, py), w1 = e1.at(px, py), w2 = e2.at(px, py);
-          if (s * w0 < 0 || s * w1 < 0 || s * w2 < 0) continue;
-          const float z = float((w0 * d0 + w1 * d1 + w2 * d2) * inv_area);
-          if (!(z < zrow[x])) continue;
-          zrow[x] = z;
-          owner[size_t(y) * W + x] = t;
+    for (const auto& lists : chunk_bands) {
+      for (int32_t t : lists[band]) {
+        const auto& tri = triangles[t];
+        const Eigen::Vector2d &a = screen[tri[0]], &b = screen[tri[1]], &c = screen[tri[2]];
+        // The pixel centres the triangle's box holds: most triangles of a fine mesh hold
+        // none and end here.
+        const double x_lo = std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5);
+        const double x_hi = std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5);
+        if (!(x_lo <= x_hi) || x_hi < 0 || x_lo > W - 1) continue;  // also NaN
+        const int x0 = int(std::max(0.0, x_lo)), x1 = int(std::min(W - 1.0, x_hi));
+        const double y_lo = std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5);
+        const double y_hi = std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5);
+        if (!(y_lo <= y_hi) || y_hi < row0 || y_lo > row1 - 1) continue;
+        const int y0 = int(std::max(double(row0), y_lo)), y1 = int(std::min(row1 - 1.0, y_hi));
+        const double area = edge(a, b, c);
+        if (!(std::abs(area) > 1e-12)) continue;  // degenerate on screen (edge-on)
+        // The three edge functions as a x + b y + c, each from its edge's lower vertex index
+        // (negated exactly for the other orientation, so shared edges still split pixel
+        // centres without gaps); inside = all of them on the area's side, no division.
+        const EdgeFunction e0 = edge_function(tri[1], tri[2]), e1 = edge_function(tri[2], tri[0]),
+                           e2 = edge_function(tri[0], tri[1]);
+        const double s = area > 0 ? 1.0 : -1.0, inv_area = 1.0 / area;
+        const double d0 = depth[tri[0]], d1 = depth[tri[1]], d2 = depth[tri[2]];
+        for (int y = y0; y <= y1; ++y) {
+          float* zrow = out.depth.ptr<float>(y);
+          const double py = y + 0.5;
+          for (int x = x0; x <= x1; ++x) {
+            const double px = x + 0.5;
+            const double w0 = e0.at(px, py), w1 = e1.at(px, py), w2 = e2.at(px, py);
+            if (s * w0 < 0 || s * w1 < 0 || s * w2 < 0) continue;
+            const float z = float((w0 * d0 + w1 * d1 + w2 * d2) * inv_area);
+            if (!(z < zrow[x])) continue;
+            zrow[x] = z;
+            owner[size_t(y) * W + x] = t;
+          }
         }
       }
     }
