@@ -19,12 +19,19 @@ namespace {
 // 343 voxels of its cube in vain: most of this function's time.
 constexpr int kBlockShift = 2, kBlock = 1 << kBlockShift;
 
+// Beside it, a bit per voxel: the searches test it (a quarter of a megabyte at 128^3,
+// cache-resident) before they look a voxel's colour up.
 struct ColouredBlocks {
   Eigen::Vector3i dims;  // blocks per axis
   std::vector<uint8_t> any;
+  std::vector<uint64_t> bits;
   explicit ColouredBlocks(const VolumeGrid& grid)
-      : dims(((grid.dims.array() + (kBlock - 1)) / kBlock).matrix()), any(size_t(dims.prod()), 0) {}
+      : dims(((grid.dims.array() + (kBlock - 1)) / kBlock).matrix()),
+        any(size_t(dims.prod()), 0),
+        bits((grid.count() + 63) / 64, 0) {}
+  bool coloured(size_t voxel) const { return (bits[voxel >> 6] >> (voxel & 63)) & 1; }
   void mark(const VolumeGrid& grid, size_t voxel) {
+    bits[voxel >> 6] |= uint64_t(1) << (voxel & 63);
     const size_t nx = size_t(grid.dims.x()), ny = size_t(grid.dims.y());
     const int i = int(voxel % nx), j = int((voxel / nx) % ny), k = int(voxel / (nx * ny));
     any[(size_t(k >> kBlockShift) * dims.y() + (j >> kBlockShift)) * dims.x() + (i >> kBlockShift)] = 1;
@@ -43,7 +50,7 @@ struct ColouredBlocks {
 };
 
 // colour_at(dense index, rgb out) -> the voxel's colour weight (0: none); `blocks` marks
-// every block holding a voxel of positive weight.
+// every voxel of positive weight and the blocks holding one.
 template <class ColourAt>
 size_t sample_colors(const VolumeGrid& grid, ColourAt colour_at, const ColouredBlocks& blocks,
                      const Eigen::Isometry3d& world_to_model, Mesh& mesh, const SampleColorOptions& options) {
@@ -93,6 +100,7 @@ size_t sample_colors(const VolumeGrid& grid, ColourAt colour_at, const ColouredB
               const int i = centre.x() + di, j = centre.y() + dj, k = centre.z() + dk;
               if (!inside(i, j, k)) continue;
               const size_t idx = grid.index(i, j, k);
+              if (!blocks.coloured(idx)) continue;
               uint8_t rgb[3] = {0, 0, 0};
               if (!(colour_at(idx, rgb) > 0)) continue;
               const double d = (Eigen::Vector3d(i, j, k) - x).squaredNorm();
