@@ -87,12 +87,12 @@ class KilledRun : public ::testing::Test {
     scan_ = r.scan_dir;
     annotations_ = r.annotations;
     nlohmann::json scan_json = nlohmann::json::parse(read_text(scan_ / "scan.json"));
-    // The built-in pipeline without its figures (the slowest stage, and not an output
-    // writer of its own kind): the same output code, a shorter run.
+    // The built-in pipeline without its figures (the slowest stages, and not an output
+    // writer of their own kind): the same output code, a shorter run.
     nlohmann::json pipeline = nlohmann::json::parse(read_text(repo_dir() / "pipelines" / "scan_to_rig.json"));
     nlohmann::json stages = nlohmann::json::array();
     for (const auto& stage : pipeline["stages"])
-      if (stage["id"] != "figures") stages.push_back(stage);
+      if (stage["id"].get<std::string>().rfind("figures", 0) != 0) stages.push_back(stage);
     pipeline["stages"] = stages;
     pipeline["outputs"].erase("html");
     write_text(dir_->path() / "pipeline.json", pipeline.dump(2));

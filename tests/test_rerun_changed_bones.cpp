@@ -1,7 +1,8 @@
 // An artist's edit: one node's radius changes in annotations.json and the job is rerun
 // with the same cache. Only the distance fields of the bones touching that node are
 // recomputed (two for an elbow), with the stages that need every bone; fusion and
-// clean-up are served from the cache.
+// clean-up are served from the cache, and so are the report's node frames until a click
+// moves a node.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -71,6 +72,12 @@ TEST(RerunChangedBones, OneRadiusEditRecomputesOnlyItsBones) {
   EXPECT_EQ(cache_of["clean"], "hit");
   EXPECT_EQ(cache_of["index"], "hit");
   EXPECT_EQ(cache_of["segment"], "miss");
+  // The report's sections rerun where the mesh changed; the node frames read clicks and
+  // node positions only, so a radius edit leaves them a hit.
+  EXPECT_EQ(cache_of["figures_mesh"], "miss");
+  EXPECT_EQ(cache_of["figures_poses"], "miss");
+  EXPECT_EQ(cache_of["figures_nodes"], "hit");
+  EXPECT_EQ(cache_of["figures"], "miss");
 
   // A ground edit reruns the ground stage.
   ann["ground"]["clicks"][0]["pixel"][0] = ann["ground"]["clicks"][0]["pixel"][0].get<double>() + 1.0;
@@ -81,7 +88,25 @@ TEST(RerunChangedBones, OneRadiusEditRecomputesOnlyItsBones) {
     if (st["name"] == "ground") {
       EXPECT_EQ(st["cache"], "miss") << st;
     }
+    if (st["name"] == "figures_nodes") {
+      EXPECT_EQ(st["cache"], "hit") << st;  // nothing of the ground is in them
+    }
   }
+
+  // A click edit moves the node: its frames are drawn again.
+  ann["skeleton"]["nodes"]["l_elbow"]["clicks"][0]["pixel"][0] =
+      ann["skeleton"]["nodes"]["l_elbow"]["clicks"][0]["pixel"][0].get<double>() + 1.0;
+  fs::path click_edited = dir / "click_edited.json";
+  write_text(click_edited, ann.dump(1));
+  nlohmann::json fourth = run(s, click_edited, dir / "out4", dir / "cache");
+  size_t node_frame_records = 0;
+  for (const auto& st : fourth["stages"]) {
+    if (st["name"] == "figures_nodes") {
+      ++node_frame_records;
+      EXPECT_EQ(st["cache"], "miss") << st;
+    }
+  }
+  EXPECT_EQ(node_frame_records, 1u);
 }
 
 }  // namespace

@@ -68,6 +68,17 @@ std::string ArtifactTraits<Annotations>::digest(const Annotations& a) {
 }
 
 std::string ArtifactTraits<Annotations>::digest_for(const Annotations& a, const std::string& slice) {
+  if (slice == "clicks") {
+    // The report's node frames read the nodes' clicks only (not positions or radii given
+    // in the file: those reach it through the skeleton).
+    Digest d;
+    d.text("annotations clicks").u64(a.nodes.size());
+    for (const NodeAnnotation& n : a.nodes) {
+      d.u64(n.clicks.size());
+      for (const Click& c : n.clicks) d.u64(uint64_t(int64_t(c.frame))).f64(c.pixel.x()).f64(c.pixel.y());
+    }
+    return d.hex();
+  }
   if (slice != "ground") return digest(a);  // the fan-out of bones never reads annotations
   Digest d;
   d.text("annotations ground");

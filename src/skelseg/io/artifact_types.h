@@ -5,7 +5,9 @@
 //   bytes of every depth and colour image. Computed once per job, when a cache needs it.
 // Annotations: digest = XXH3-128 of the annotations file's bytes; digest_for("ground") =
 //   of the parsed ground part only (clicks, points, plane), so the ground stage, which
-//   reads nothing else, keys on it (StageInputSpec::key_slice) and a node edit skips it.
+//   reads nothing else, keys on it (StageInputSpec::key_slice) and a node edit skips it;
+//   digest_for("clicks") = of every node's clicks only (frame and pixel), for the report's
+//   node frames, which a radius edit then leaves alone.
 // Sources are given to every run by the job, never read back from the cache, so their
 // serialize() is a readable JSON summary and deserialize() is an InternalError.
 #pragma once

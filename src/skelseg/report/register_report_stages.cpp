@@ -6,7 +6,12 @@
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/artifact_types.h"
+#include "skelseg/mesh/register_mesh_stages.h"
+#include "skelseg/report/render_mesh_views.h"
+#include "skelseg/report/render_node_frames.h"
+#include "skelseg/report/render_removed_voxels.h"
 #include "skelseg/report/render_report_figures.h"
+#include "skelseg/report/render_test_poses.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/skin/register_skin_stages.h"
 
@@ -44,38 +49,137 @@ ReportFigures ArtifactTraits<ReportFigures>::deserialize(const std::string& byte
   return f;
 }
 
+namespace {
+
+nlohmann::json figure_counts(const ReportFigures& figures) {
+  size_t images = 0, bytes = 0;
+  for (const auto& sec : figures.sections)
+    for (const auto& f : sec.figures) ++images, bytes += f.png.size();
+  return {{"images", images}, {"png_bytes", bytes}};
+}
+
+StageResult figures_result(ReportFigures figures) {
+  nlohmann::json counts = figure_counts(figures);
+  return StageResult{make_artifact(std::move(figures)), counts};
+}
+
+ReportFigureOptions figure_options(const nlohmann::json& o) {
+  JsonRef j(o, "config", "/report");
+  ReportFigureOptions options;
+  if (o.contains("image_size")) options.image_size = int(j["image_size"].integer_in(64, 4096));
+  if (o.contains("node_frames")) options.node_frames = int(j["node_frames"].integer_in(0, 64));
+  return options;
+}
+
+}  // namespace
+
 void register_report_stages(StageRegistry& registry) {
   registry.add_type<ReportFigures>();
-  Stage s;
-  s.name = "report_figures";
-  s.version = 2;  // 2: removed voxels from surface_colors, not the whole TSDF (same pictures)
-  s.options_section = "report";
-  s.default_options = {{"image_size", ReportFigureOptions{}.image_size},
-                       {"node_frames", ReportFigureOptions{}.node_frames}};
-  s.inputs = {{"rig", artifact_type<Rig>()},           {"clean", artifact_type<CleanVolume>()},
-              {"colors", artifact_type<SurfaceColors>()}, {"index", artifact_type<SolidIndex>()},
-              {"segment", artifact_type<Segmentation>()}, {"scan", artifact_type<Scan>()},
-              {"annotations", artifact_type<Annotations>()}, {"skeleton", artifact_type<Skeleton3d>()},
-              {"frame", artifact_type<ModelFrame>()}};
-  s.output_type = artifact_type<ReportFigures>();
-  s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
-    JsonRef j(o, "config", "/report");
-    ReportFigureOptions options;
-    options.image_size = int(j["image_size"].integer_in(64, 4096));
-    options.node_frames = int(j["node_frames"].integer_in(0, 64));
-    const ReportFigureInputs inputs{in.value<Rig>("rig"),           in.value<CleanVolume>("clean"),
-                                    in.value<SurfaceColors>("colors"), in.value<SolidIndex>("index"),
-                                    in.value<Segmentation>("segment"), in.value<Scan>("scan"),
-                                    in.value<Annotations>("annotations"), in.value<Skeleton3d>("skeleton"),
-                                    in.value<ModelFrame>("frame").world_to_model};
-    ReportFigures figures{render_report_figures(inputs, options)};
-    size_t images = 0, bytes = 0;
-    for (const auto& sec : figures.sections)
-      for (const auto& f : sec.figures) ++images, bytes += f.png.size();
-    nlohmann::json counts = {{"images", images}, {"png_bytes", bytes}};
-    return StageResult{make_artifact(std::move(figures)), counts};
-  };
-  registry.add(std::move(s));
+  const nlohmann::json image_size = {{"image_size", ReportFigureOptions{}.image_size}};
+  {
+    // All four sections in one stage (pipelines written before the sections were stages).
+    Stage s;
+    s.name = "report_figures";
+    s.version = 2;  // 2: removed voxels from surface_colors, not the whole TSDF (same pictures)
+    s.options_section = "report";
+    s.default_options = {{"image_size", ReportFigureOptions{}.image_size},
+                         {"node_frames", ReportFigureOptions{}.node_frames}};
+    s.inputs = {{"rig", artifact_type<Rig>()},           {"clean", artifact_type<CleanVolume>()},
+                {"colors", artifact_type<SurfaceColors>()}, {"index", artifact_type<SolidIndex>()},
+                {"segment", artifact_type<Segmentation>()}, {"scan", artifact_type<Scan>()},
+                {"annotations", artifact_type<Annotations>()}, {"skeleton", artifact_type<Skeleton3d>()},
+                {"frame", artifact_type<ModelFrame>()}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      const ReportFigureInputs inputs{in.value<Rig>("rig"),           in.value<CleanVolume>("clean"),
+                                      in.value<SurfaceColors>("colors"), in.value<SolidIndex>("index"),
+                                      in.value<Segmentation>("segment"), in.value<Scan>("scan"),
+                                      in.value<Annotations>("annotations"), in.value<Skeleton3d>("skeleton"),
+                                      in.value<ModelFrame>("frame").world_to_model};
+      return figures_result(ReportFigures{render_report_figures(inputs, figure_options(o))});
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "report_mesh_views";
+    s.version = 1;
+    s.options_section = "report";
+    s.default_options = image_size;
+    s.inputs = {{"mesh", artifact_type<Mesh>()}, {"skeleton", artifact_type<Skeleton3d>(), "tree"}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      return figures_result(
+          ReportFigures{{render_mesh_views(in.value<Mesh>("mesh"), in.value<Skeleton3d>("skeleton").tree, figure_options(o))}});
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "report_removed_voxels";
+    s.version = 1;
+    s.options_section = "report";
+    s.default_options = image_size;
+    s.inputs = {{"mesh", artifact_type<Mesh>()},           {"clean", artifact_type<CleanVolume>()},
+                {"colors", artifact_type<SurfaceColors>()}, {"index", artifact_type<SolidIndex>()},
+                {"segment", artifact_type<Segmentation>()}, {"frame", artifact_type<ModelFrame>()}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      return figures_result(ReportFigures{{render_removed_voxels(
+          in.value<Mesh>("mesh"), in.value<CleanVolume>("clean"), in.value<SurfaceColors>("colors"),
+          in.value<SolidIndex>("index"), in.value<Segmentation>("segment"), in.value<ModelFrame>("frame").world_to_model,
+          figure_options(o))}});
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "report_node_frames";
+    s.version = 1;
+    s.options_section = "report";
+    s.default_options = {{"node_frames", ReportFigureOptions{}.node_frames}};
+    // Keyed on the clicks and the nodes' positions: a radius edit leaves it a cache hit.
+    s.inputs = {{"scan", artifact_type<Scan>()},
+                {"annotations", artifact_type<Annotations>(), "clicks"},
+                {"skeleton", artifact_type<Skeleton3d>(), "nodes"}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      return figures_result(ReportFigures{{render_node_frames(in.value<Scan>("scan"), in.value<Annotations>("annotations"),
+                                                              in.value<Skeleton3d>("skeleton"), figure_options(o))}});
+    };
+    registry.add(std::move(s));
+  }
+  {
+    Stage s;
+    s.name = "report_test_poses";
+    s.version = 1;
+    s.options_section = "report";
+    s.default_options = image_size;
+    s.inputs = {{"rig", artifact_type<Rig>()}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      return figures_result(ReportFigures{{render_test_poses(in.value<Rig>("rig"), figure_options(o))}});
+    };
+    registry.add(std::move(s));
+  }
+  {
+    // The sections in page order, for report.html.
+    Stage s;
+    s.name = "join_report_figures";
+    s.version = 1;
+    s.inputs = {{"mesh_views", artifact_type<ReportFigures>()},
+                {"removed_voxels", artifact_type<ReportFigures>()},
+                {"node_frames", artifact_type<ReportFigures>()},
+                {"test_poses", artifact_type<ReportFigures>()}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json&, const std::string&, const StageContext&) {
+      ReportFigures all;
+      for (const char* part : {"mesh_views", "removed_voxels", "node_frames", "test_poses"})
+        for (const ReportSection& section : in.value<ReportFigures>(part).sections) all.sections.push_back(section);
+      return figures_result(std::move(all));
+    };
+    registry.add(std::move(s));
+  }
 }
 
 }  // namespace skelseg

@@ -1,9 +1,19 @@
-// The report's pictures as a stage, so they are cached like any other result and a job
-// that changes nothing renders nothing.
+// The report's pictures as stages, so they are cached like any other result and a job
+// that changes nothing renders nothing. Each section is its own stage, keyed on what it
+// reads, so it starts as soon as its inputs exist and an edit re-renders only the
+// sections it changes (a radius edit leaves the node frames alone).
 //
-//   report_figures  (rig, clean, fuse, index, segment, scan, annotations, skeleton, frame)
-//                   -> ReportFigures (render_report_figures.h)
-//     options section "report": image_size, node_frames.
+//   report_node_frames     (scan, annotations [key: clicks], skeleton [key: nodes])
+//   report_mesh_views      (mesh, skeleton [key: tree])
+//   report_removed_voxels  (mesh, clean, colors, index, segment, frame)
+//   report_test_poses      (rig)
+//                          -> ReportFigures of one section each (render_node_frames.h, ...)
+//   join_report_figures    (mesh_views, removed_voxels, node_frames, test_poses)
+//                          -> ReportFigures: the four in page order, for report.html
+//   report_figures         (rig, clean, colors, index, segment, scan, annotations, skeleton,
+//                          frame) -> all four sections at once (render_report_figures.h),
+//                          for pipelines written before the sections were stages.
+//     options section "report": image_size (all but node frames), node_frames.
 #pragma once
 
 #include <vector>

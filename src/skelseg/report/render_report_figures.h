@@ -1,5 +1,7 @@
 // The pictures of report.html (issue 5 item 4), rendered by the project's software
-// rasteriser (render/render_mesh.h) into PNG.
+// rasteriser (render/render_mesh.h) into PNG: the four sections of render_mesh_views.h,
+// render_removed_voxels.h, render_node_frames.h and render_test_poses.h, side by side.
+// (The built-in pipeline runs them as four stages, each cached on what it reads.)
 //
 // In : the job's rig (separated mesh, joints, skin), cleaned volume, surface colours (its
 //      removed observed voxels: cleanup/extract_surface_colors.h), solid
@@ -27,16 +29,11 @@
 #include "skelseg/core/rig.h"
 #include "skelseg/core/scan.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/report/report_figure_options.h"
 #include "skelseg/report/report_html.h"
 #include "skelseg/skeleton/build_skeleton.h"
 
 namespace skelseg {
-
-struct ReportFigureOptions {
-  int image_size = 480;  // px, width and height of each render
-  int node_frames = 4;   // annotated colour frames shown (most clicks first)
-  int frame_width = 640; // px, colour frames are scaled down to at most this width
-};
 
 struct ReportFigureInputs {
   const Rig& rig;

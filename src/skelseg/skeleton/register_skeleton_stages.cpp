@@ -44,6 +44,23 @@ Skeleton3d ArtifactTraits<Skeleton3d>::deserialize(const std::string& bytes) {
 }
 
 std::string ArtifactTraits<Skeleton3d>::digest_for(const Skeleton3d& s, const std::string& item) {
+  // "tree": the node names and parents only (the report's bone legend). "nodes": those and
+  // every node's position and reprojection errors, not its radius (the report's node
+  // frames).
+  if (item == "tree" || item == "nodes") {
+    Digest d;
+    d.text("skeleton " + item).u64(s.tree.names.size());
+    for (size_t n = 0; n < s.tree.names.size(); ++n) d.text(s.tree.names[n]).u64(uint64_t(int64_t(s.tree.parent[n])));
+    if (item == "nodes") {
+      d.u64(s.nodes.size());
+      for (const SkeletonNode3d& node : s.nodes) {
+        d.text(node.name).f64(node.position.x()).f64(node.position.y()).f64(node.position.z());
+        d.u64(node.reprojection_px.size());
+        for (double e : node.reprojection_px) d.f64(e);
+      }
+    }
+    return d.hex();
+  }
   // A bone "parent->child" reads its two nodes only (position and radius).
   const size_t arrow = item.find("->");
   const int a = arrow == std::string::npos ? -1 : s.tree.index_of(item.substr(0, arrow));

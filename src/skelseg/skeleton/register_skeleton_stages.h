@@ -31,7 +31,9 @@ struct ArtifactTraits<Skeleton3d> {
   static std::string serialize(const Skeleton3d& skeleton);
   static Skeleton3d deserialize(const std::string& bytes);
   // For a per-bone stage: the digest of that bone's two nodes only, so an edit of one
-  // node re-runs only the bones that touch it.
+  // node re-runs only the bones that touch it. As a key slice: "tree" (names and parents)
+  // and "nodes" (those, positions and reprojection errors: no radii). Anything else: the
+  // whole digest.
   static std::string digest_for(const Skeleton3d& skeleton, const std::string& item);
 };
 

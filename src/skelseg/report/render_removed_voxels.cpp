@@ -1,0 +1,96 @@
+#include "skelseg/report/render_removed_voxels.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
+#include <cmath>
+#include <iterator>
+#include <string>
+
+#include "skelseg/core/error.h"
+#include "skelseg/io/encode_png.h"
+#include "skelseg/render/render_mesh.h"
+#include "skelseg/render/voxel_boundary_mesh.h"
+
+namespace skelseg {
+
+namespace {
+
+// The voxels of a dense mask drawn over a render of the mesh (x-ray: they show even
+// where the surface hides them), both fitted to the same box.
+cv::Mat xray(const MeshRender& base, const VolumeGrid& grid, const std::vector<uint8_t>& mask,
+             const Eigen::Isometry3d& world_to_model, const std::array<uint8_t, 3>& rgb, const RenderView& view,
+             const RenderOptions& options, size_t* voxels) {
+  const SolidIndex set = make_solid_index(grid, mask);
+  *voxels = size_t(set.size());
+  cv::Mat out = base.image.clone();
+  if (set.size() == 0) return out;
+  const Mesh cubes = voxel_boundary_mesh(set, world_to_model);
+  const std::vector<std::array<uint8_t, 3>> colors(cubes.positions.size(), rgb);
+  const MeshRender layer = render_mesh(cubes.positions, cubes.triangles, colors, {}, view, options);
+  for (int y = 0; y < out.rows; ++y)
+    for (int x = 0; x < out.cols; ++x) {
+      if (!std::isfinite(layer.depth.at<float>(y, x))) continue;
+      const cv::Vec3b a = out.at<cv::Vec3b>(y, x), b = layer.image.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) out.at<cv::Vec3b>(y, x)[c] = uint8_t((a[c] + 3 * b[c]) / 4);
+    }
+  return out;
+}
+
+}  // namespace
+
+ReportSection render_removed_voxels(const Mesh& mesh, const CleanVolume& clean, const SurfaceColors& colors,
+                                    const SolidIndex& index, const Segmentation& segmentation,
+                                    const Eigen::Isometry3d& world_to_model, const ReportFigureOptions& options) {
+  ReportSection s;
+  RenderOptions render;
+  render.width = render.height = options.image_size;
+  render.fit_box = points_box(mesh.positions);
+  render.cull_back_faces = true;  // the mesh's parts are closed and outward (mesh_with_cuts)
+  s.title = "Removed and cut voxels";
+  s.intro = "Drawn through the surface (x-ray) over the mesh in grey.";
+  const VolumeGrid& grid = clean.grid;
+  if (!(colors.grid == grid) || !(index.grid == grid))
+    throw InternalError("render_removed_voxels: the volumes' grids differ");
+  const std::vector<std::array<uint8_t, 3>> grey(mesh.positions.size(), {205, 205, 205});
+  std::vector<uint8_t> ground(grid.count(), 0), artefacts(grid.count(), 0), cut(grid.count(), 0);
+  for (int32_t v : colors.ground_observed) ground[size_t(v)] = 1;
+  for (int32_t v : colors.filled_observed_free) artefacts[size_t(v)] = 1;
+  for (int32_t id = 0; id < index.size(); ++id)
+    if (segmentation.cut_mask[size_t(id)] != 0) cut[size_t(index.dense[size_t(id)])] = 1;
+  struct Layer {
+    const char* title;
+    const std::vector<uint8_t>* mask;
+    std::array<uint8_t, 3> rgb;
+    RenderView view;
+    const char* what;
+  };
+  const Layer layers[] = {
+      {"ground removed", &ground, {150, 100, 50}, side_view(), "observed surface at or below the ground cut"},
+      {"interior artefacts removed", &artefacts, {200, 0, 200}, front_view(),
+       "seen as free space by some frame, yet unreachable from outside: now solid"},
+      {"cuts", &cut, {230, 20, 20}, front_view(), "solid voxels on either side of a cut (bones 3+ apart)"}};
+  s.figures.resize(std::size(layers));
+  auto draw = [&](size_t k, const MeshRender& base, const RenderOptions& o) {
+    const Layer& l = layers[k];
+    size_t voxels = 0;
+    const cv::Mat image = xray(base, grid, *l.mask, world_to_model, l.rgb, l.view, o, &voxels);
+    s.figures[k] = {l.title, std::to_string(voxels) + " voxels: " + l.what, encode_png(image)};
+  };
+  // The floor reaches beyond the toy: its picture fits both. The other two layers share
+  // one render of the mesh (front view, fitted to the mesh).
+  auto ground_layer = [&] {
+    RenderOptions o = render;
+    const SolidIndex g = make_solid_index(grid, ground);
+    for (int32_t id = 0; id < g.size(); ++id) o.fit_box->extend(world_to_model * g.center_world(id));
+    draw(0, render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, layers[0].view, o), o);
+  };
+  auto front_layers = [&] {
+    const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, front_view(), render);
+    tbb::parallel_for(size_t(1), std::size(layers), [&](size_t k) { draw(k, base, render); });
+  };
+  tbb::parallel_invoke(ground_layer, front_layers);
+  return s;
+}
+
+}  // namespace skelseg
