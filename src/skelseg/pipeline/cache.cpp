@@ -211,7 +211,13 @@ bool StageCache::store(const std::string& key, const CacheEntry& entry) const {
                              {"output_digest", entry.output_digest},
                              {"counts", entry.counts}};
   if (!write_atomically(data_path(key), entry.data)) return false;
-  return write_atomically(manifest_path(key), manifest.dump(1) + "\n");
+  if (write_atomically(manifest_path(key), manifest.dump(1) + "\n")) return true;
+  // The manifest did not fit (a full disk): take the data back, so the next run finds no
+  // entry (a plain miss) rather than data without a manifest (reported corrupt). Another
+  // writer of the same key may have published a manifest meanwhile: its entry stays.
+  std::error_code ec;
+  if (!fs::exists(manifest_path(key), ec)) fs::remove(data_path(key), ec);
+  return false;
 }
 
 CacheLookup StageCache::load(const std::string& key, bool with_data) const {
