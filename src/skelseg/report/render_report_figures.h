@@ -16,8 +16,8 @@
 //      as a dot labelled with its name and that click's reprojection error (px).
 //   4. "Test poses": the rig at rest and in the named poses (skin/named_poses.h), one
 //      scale for all, joints drawn.
-// Colour frames that cannot be read are left out with a caption saying why (the report
-// must not fail over a picture); everything else is deterministic.
+// A colour frame that cannot be read is shown as a blank square with a caption saying why
+// (the report must not fail over a picture); everything else is deterministic.
 #pragma once
 
 #include <Eigen/Geometry>
