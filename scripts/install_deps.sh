@@ -13,6 +13,7 @@ build_packages=(
   libpng-dev libjpeg62-turbo-dev zlib1g-dev  # our PNG/JPEG codec (src/skelseg/io/decode_*.cpp)
   libjemalloc-dev  # the executables' allocator, with transparent huge pages (src/apps/malloc_conf.cpp)
   clang-14 libclang-rt-14-dev  # sanitizer and libFuzzer builds (scripts/test_sanitizers.sh)
+  ccache  # only accelerates rebuilds; clean clones on one machine share its cache (scripts/test.sh)
 )
 # Tools the tests and benchmarks use as judges or peers.
 # blender imports the .fbx/.glb (scripts/blender_check_rig.py), chromium opens report.html,
