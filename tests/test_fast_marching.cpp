@@ -45,6 +45,43 @@ TEST(SolidIndex, ListsSolidVoxelsInDenseOrderWithNeighbours) {
   EXPECT_THROW(make_solid_index(g, std::vector<uint8_t>(10, 1)), std::invalid_argument);
 }
 
+// A sparse set away from the grid's walls (its bounding box smaller than the grid, voxels
+// on that box's faces) built from a mask and from its dense indices: the same index, with
+// every neighbour as a brute-force search finds it.
+TEST(SolidIndex, FromDenseIndicesMatchesTheMaskAndABruteForceSearch) {
+  const VolumeGrid g = make_grid(12, 9, 7, 0.01);
+  std::mt19937 random(5);
+  std::vector<uint8_t> mask(g.count(), 0);
+  std::vector<int64_t> dense;
+  for (int k = 2; k <= 5; ++k)
+    for (int j = 3; j <= 7; ++j)
+      for (int i = 1; i <= 9; ++i)
+        if (random() % 3 != 0) mask[g.index(i, j, k)] = 1;
+  for (size_t d = 0; d < mask.size(); ++d)
+    if (mask[d]) dense.push_back(int64_t(d));
+  const SolidIndex from_mask = make_solid_index(g, mask);
+  const SolidIndex from_ids = make_solid_index(g, dense);
+  ASSERT_EQ(from_ids.dense, dense);
+  ASSERT_EQ(from_mask.dense, dense);
+  const int off[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+  for (int32_t s = 0; s < from_ids.size(); ++s) {
+    const Eigen::Vector3i v = from_ids.voxel(s);
+    for (int d = 0; d < 6; ++d) {
+      const Eigen::Vector3i w(v.x() + off[d][0], v.y() + off[d][1], v.z() + off[d][2]);
+      int32_t expected = -1;
+      for (int32_t t = 0; t < from_ids.size(); ++t)
+        if (from_ids.voxel(t) == w) expected = t;
+      EXPECT_EQ(from_ids.neighbours[s][d], expected) << "voxel " << v.transpose() << " direction " << d;
+      EXPECT_EQ(from_mask.neighbours[s][d], expected) << "voxel " << v.transpose() << " direction " << d;
+    }
+  }
+  EXPECT_EQ(make_solid_index(g, std::vector<int64_t>{}).size(), 0);
+  EXPECT_THROW(make_solid_index(g, std::vector<int64_t>{4, 4}), std::invalid_argument);
+  EXPECT_THROW(make_solid_index(g, std::vector<int64_t>{5, 3}), std::invalid_argument);
+  EXPECT_THROW(make_solid_index(g, std::vector<int64_t>{-1}), std::invalid_argument);
+  EXPECT_THROW(make_solid_index(g, std::vector<int64_t>{int64_t(g.count())}), std::invalid_argument);
+}
+
 TEST(FastMarching, PlaneFrontAlongABarIsExact) {
   const double h = 0.004;
   const VolumeGrid g = make_grid(80, 5, 5, h);

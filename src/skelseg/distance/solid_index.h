@@ -2,7 +2,10 @@
 // (fast marching, seeding, assignment, cuts), which then run over the solid voxels only.
 //
 // In : the grid and its dense mask solid[grid.index(i,j,k)] = 1 inside the toy
-//      (solid.size() must equal grid.count(), else std::invalid_argument: a caller bug).
+//      (solid.size() must equal grid.count(), else std::invalid_argument: a caller bug);
+//      or the grid and the voxels' dense indices, strictly increasing and inside the grid
+//      (else std::invalid_argument), for a small set such as the report's removed voxels:
+//      then nothing of the size of the grid is read or allocated.
 // Out: SolidIndex: the solid voxels' dense indices in increasing dense order (so solid
 //      id s = position in that list is deterministic), and per solid voxel its 6
 //      neighbours' solid ids in the order -x, +x, -y, +y, -z, +z (direction d's opposite
@@ -41,5 +44,6 @@ struct SolidIndex {
 };
 
 SolidIndex make_solid_index(const VolumeGrid& grid, const std::vector<uint8_t>& solid);
+SolidIndex make_solid_index(const VolumeGrid& grid, std::vector<int64_t> dense);
 
 }  // namespace skelseg

@@ -16,13 +16,10 @@ namespace skelseg {
 
 namespace {
 
-// The voxels of a dense mask drawn over a render of the mesh (x-ray: they show even
-// where the surface hides them), both fitted to the same box.
-cv::Mat xray(const MeshRender& base, const VolumeGrid& grid, const std::vector<uint8_t>& mask,
-             const Eigen::Isometry3d& world_to_model, const std::array<uint8_t, 3>& rgb, const RenderView& view,
-             const RenderOptions& options, size_t* voxels) {
-  const SolidIndex set = make_solid_index(grid, mask);
-  *voxels = size_t(set.size());
+// A layer of voxels drawn over a render of the mesh (x-ray: they show even where the
+// surface hides them), both fitted to the same box.
+cv::Mat xray(const MeshRender& base, const SolidIndex& set, const Eigen::Isometry3d& world_to_model,
+             const std::array<uint8_t, 3>& rgb, const RenderView& view, const RenderOptions& options) {
   cv::Mat out = base.image.clone();
   if (set.size() == 0) return out;
   const Mesh cubes = voxel_boundary_mesh(set, world_to_model);
@@ -36,6 +33,8 @@ cv::Mat xray(const MeshRender& base, const VolumeGrid& grid, const std::vector<u
     }
   return out;
 }
+
+std::vector<int64_t> dense_ids(const std::vector<int32_t>& ids) { return {ids.begin(), ids.end()}; }
 
 }  // namespace
 
@@ -53,14 +52,18 @@ ReportSection render_removed_voxels(const Mesh& mesh, const CleanVolume& clean, 
   if (!(colors.grid == grid) || !(index.grid == grid))
     throw InternalError("render_removed_voxels: the volumes' grids differ");
   const std::vector<std::array<uint8_t, 3>> grey(mesh.positions.size(), {205, 205, 205});
-  std::vector<uint8_t> ground(grid.count(), 0), artefacts(grid.count(), 0), cut(grid.count(), 0);
-  for (int32_t v : colors.ground_observed) ground[size_t(v)] = 1;
-  for (int32_t v : colors.filled_observed_free) artefacts[size_t(v)] = 1;
+  // Each layer from the increasing dense indices of its voxels (make_solid_index checks
+  // them): no mask of the grid's size is made, the lists are small.
+  std::vector<int64_t> cut_ids;
   for (int32_t id = 0; id < index.size(); ++id)
-    if (segmentation.cut_mask[size_t(id)] != 0) cut[size_t(index.dense[size_t(id)])] = 1;
+    if (segmentation.cut_mask[size_t(id)] != 0) cut_ids.push_back(index.dense[size_t(id)]);
+  SolidIndex ground, artefacts, cut;
+  tbb::parallel_invoke([&] { ground = make_solid_index(grid, dense_ids(colors.ground_observed)); },
+                       [&] { artefacts = make_solid_index(grid, dense_ids(colors.filled_observed_free)); },
+                       [&] { cut = make_solid_index(grid, std::move(cut_ids)); });
   struct Layer {
     const char* title;
-    const std::vector<uint8_t>* mask;
+    const SolidIndex* voxels;
     std::array<uint8_t, 3> rgb;
     RenderView view;
     const char* what;
@@ -73,16 +76,14 @@ ReportSection render_removed_voxels(const Mesh& mesh, const CleanVolume& clean, 
   s.figures.resize(std::size(layers));
   auto draw = [&](size_t k, const MeshRender& base, const RenderOptions& o) {
     const Layer& l = layers[k];
-    size_t voxels = 0;
-    const cv::Mat image = xray(base, grid, *l.mask, world_to_model, l.rgb, l.view, o, &voxels);
-    s.figures[k] = {l.title, std::to_string(voxels) + " voxels: " + l.what, encode_png(image)};
+    const cv::Mat image = xray(base, *l.voxels, world_to_model, l.rgb, l.view, o);
+    s.figures[k] = {l.title, std::to_string(l.voxels->size()) + " voxels: " + l.what, encode_png(image)};
   };
   // The floor reaches beyond the toy: its picture fits both. The other two layers share
   // one render of the mesh (front view, fitted to the mesh).
   auto ground_layer = [&] {
     RenderOptions o = render;
-    const SolidIndex g = make_solid_index(grid, ground);
-    for (int32_t id = 0; id < g.size(); ++id) o.fit_box->extend(world_to_model * g.center_world(id));
+    for (int32_t id = 0; id < ground.size(); ++id) o.fit_box->extend(world_to_model * ground.center_world(id));
     draw(0, render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, layers[0].view, o), o);
   };
   auto front_layers = [&] {
