@@ -32,7 +32,9 @@ void link_neighbours(SolidIndex& index) {
   const Eigen::Vector3i box = hi - lo + Eigen::Vector3i::Ones();
   const int64_t bx = box.x(), by = box.y();
   std::vector<int32_t> id_of(size_t(bx * by * box.z()), -1);
-  auto local = [&](const Eigen::Vector3i& v) { return (int64_t(v.z() - lo.z()) * by + (v.y() - lo.y())) * bx + (v.x() - lo.x()); };
+  auto local = [&](const Eigen::Vector3i& v) {
+    return (int64_t(v.z() - lo.z()) * by + (v.y() - lo.y())) * bx + (v.x() - lo.x());
+  };
   for (int32_t s = 0; s < n; ++s) id_of[size_t(local(index.voxel(s)))] = s;
   const int64_t sx = 1, sy = bx, sz = bx * by;
   for (int32_t s = 0; s < n; ++s) {
