@@ -28,45 +28,44 @@ inline float distance_of(uint64_t key) {
   return d;
 }
 
-// The front's voxels: a 4-ary min-heap of keys with decrease-key. Beside each key it keeps
-// the voxel's smallest final neighbour along each axis, what the upwind update needs:
-// gathered as neighbours finalise (a voxel joins the front when its first neighbour does),
-// instead of re-read through the neighbour table, which cost a cache miss per neighbour.
-// Per solid voxel outside the heap there is only its state: its heap slot, kFar before
-// the front reaches it, kFinal after (4 bytes a voxel, so it stays in cache longer).
-// Four children per level halve the depth of a binary heap and sit side by side. (A heap
-// without decrease-key, pushing a lowered voxel again, popped three times as often here:
-// a voxel is lowered about three times as its neighbours finalise.)
+// The front's voxels: a 4-ary min-heap of keys with decrease-key. Each solid voxel has a
+// 16-byte record: its heap slot (kFar before the front reaches it, kFinal after) and its
+// smallest final neighbour along each axis, what the upwind update needs, gathered as
+// neighbours finalise instead of re-read through the neighbour table (a cache miss per
+// neighbour). Slot and minima are read together when a neighbour finalises; the heap
+// itself moves only 8-byte keys. (Session 11: the minima had lived beside the keys in the
+// heap, moved with them on every sift; this layout is about 5% faster at 128^3.)
+// Four children per level halve the depth of a binary heap and sit side by side.
+// Tried and dropped (bench_fast_marching, same run): a heap without decrease-key, pushing
+// a lowered voxel again, popped three times as often (a voxel is lowered about three
+// times as its neighbours finalise); a radix heap the same way, 1.7x slower; a bucket
+// ring 1/1000 voxel wide (every key lies within one voxel step h of the last popped),
+// even at 128^3 and 1.7x slower at 256^3 (a bucket's linear scan grows with the front).
 constexpr int32_t kFar = -1;
 constexpr int32_t kFinal = -2;
 using AxisMinima = std::array<float, 3>;
+struct VoxelState {
+  int32_t slot;
+  AxisMinima minima;
+};
 
 class FrontHeap {
  public:
-  explicit FrontHeap(int32_t* state) : state_(state) {
-    keys_.reserve(4096);
-    minima_.reserve(4096);
-  }
+  explicit FrontHeap(VoxelState* state) : state_(state) { keys_.reserve(4096); }
   bool empty() const { return keys_.empty(); }
   uint64_t key_at(int32_t slot) const { return keys_[size_t(slot)]; }
-  AxisMinima& minima_at(int32_t slot) { return minima_[size_t(slot)]; }
 
-  void push(uint64_t key, const AxisMinima& minima) {
+  void push(uint64_t key) {
     keys_.push_back(key);
-    minima_.push_back(minima);
-    sift_up(keys_.size() - 1, key, minima);
+    sift_up(keys_.size() - 1, key);
   }
   // Lowers the key at `slot` (the new key must be smaller).
-  void decrease(int32_t slot, uint64_t key) { sift_up(size_t(slot), key, minima_[size_t(slot)]); }
+  void decrease(int32_t slot, uint64_t key) { sift_up(size_t(slot), key); }
 
-  // Removes the smallest key; returns it and the id of the voxel now on top (a hint to
-  // prefetch: it is often the next one popped), -1 when the heap is empty.
   uint64_t pop(int32_t& next) {
     const uint64_t top = keys_[0];
     const uint64_t last = keys_.back();
-    const AxisMinima last_minima = minima_.back();
     keys_.pop_back();
-    minima_.pop_back();
     const size_t n = keys_.size();
     next = -1;
     if (n == 0) return top;
@@ -84,33 +83,31 @@ class FrontHeap {
         for (size_t c = first + 1; c < n; ++c) best = a[c] < a[best] ? c : best;
       }
       if (last <= a[best]) break;
-      place(pos, a[best], minima_[best]);
+      place(pos, a[best]);
       pos = best;
     }
-    place(pos, last, last_minima);
+    place(pos, last);
     next = id_of(keys_[0]);
     return top;
   }
 
  private:
-  void place(size_t pos, uint64_t key, const AxisMinima& minima) {
+  void place(size_t pos, uint64_t key) {
     keys_[pos] = key;
-    minima_[pos] = minima;
-    state_[id_of(key)] = int32_t(pos);
+    state_[id_of(key)].slot = int32_t(pos);
   }
-  void sift_up(size_t pos, uint64_t key, const AxisMinima minima) {
+  void sift_up(size_t pos, uint64_t key) {
     while (pos > 0) {
       const size_t parent = (pos - 1) >> 2;
       if (keys_[parent] <= key) break;
-      place(pos, keys_[parent], minima_[parent]);
+      place(pos, keys_[parent]);
       pos = parent;
     }
-    place(pos, key, minima);
+    place(pos, key);
   }
 
   std::vector<uint64_t> keys_;
-  std::vector<AxisMinima> minima_;
-  int32_t* state_;
+  VoxelState* state_;
 };
 
 // The upwind solution at a voxel from its three axis minima (any order), grid step h.
@@ -142,31 +139,30 @@ void fast_marching(const SolidIndex& index, double voxel_size, const std::vector
 
   distance.assign(size_t(n), kInf);
   if (0.0f > options.max_distance) return;  // even the seeds lie beyond it
-  std::vector<int32_t> states(static_cast<size_t>(n), kFar);
-  int32_t* state = states.data();
+  std::vector<VoxelState> states(static_cast<size_t>(n), VoxelState{kFar, {kInf, kInf, kInf}});
+  VoxelState* state = states.data();
   float* out = distance.data();
   FrontHeap heap(state);
   const auto* nbs = index.neighbours.data();
   // Finalises v at distance dv and updates its neighbours on the front.
   auto finalise = [&](int32_t v, float dv) {
-    state[v] = kFinal;
+    state[v].slot = kFinal;
     out[v] = dv;
     const auto& nv = nbs[v];
     for (int dir = 0; dir < 6; ++dir) {
       const int32_t u = nv[dir];
       if (u < 0) continue;
-      const int32_t su = state[u];
-      if (su == kFinal) continue;
-      if (su == kFar) {  // v is u's first final neighbour
-        AxisMinima m{kInf, kInf, kInf};
-        m[dir >> 1] = dv;
-        heap.push(key_of(solve_eikonal(m[0], m[1], m[2], h), u), m);
-        continue;
+      VoxelState& su = state[u];
+      if (su.slot == kFinal) continue;
+      float& along = su.minima[size_t(dir >> 1)];
+      if (dv >= along) continue;  // u's other neighbour on this axis is nearer: no change
+      along = dv;
+      const uint64_t k = key_of(solve_eikonal(su.minima[0], su.minima[1], su.minima[2], h), u);
+      if (su.slot == kFar) {
+        heap.push(k);
+      } else if (k < heap.key_at(su.slot)) {
+        heap.decrease(su.slot, k);
       }
-      AxisMinima& m = heap.minima_at(su);
-      m[dir >> 1] = std::min(m[dir >> 1], dv);
-      const uint64_t k = key_of(solve_eikonal(m[0], m[1], m[2], h), u);
-      if (k < heap.key_at(su)) heap.decrease(su, k);
     }
   };
 
@@ -177,7 +173,7 @@ void fast_marching(const SolidIndex& index, double voxel_size, const std::vector
   std::vector<int32_t> order(seeds);
   std::sort(order.begin(), order.end());
   order.erase(std::unique(order.begin(), order.end()), order.end());
-  for (const int32_t s : order) state[s] = kFinal;
+  for (const int32_t s : order) state[s].slot = kFinal;
   for (const int32_t s : order) finalise(s, 0.0f);
 
   while (!heap.empty()) {
