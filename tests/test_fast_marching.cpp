@@ -3,7 +3,8 @@
 // here, and far better than the 6-neighbour city block a Dijkstra search gives), an L
 // corridor (the geodesic bends around the inner corner), a U whose arms nearly touch
 // (the far tip is far), unreachable parts, thread-count independence, and agreement
-// with a plain textbook implementation (the first, decrease-key one) on irregular solids.
+// with a plain textbook implementation (exact order, decrease-key) on irregular solids, to
+// the untidy queue's hundredth of a voxel.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -269,12 +270,18 @@ TEST(FastMarching, AgreesWithTheTextbookImplementationOnIrregularSolids) {
         fast_marching(idx, h, seeds, d, o);
         ASSERT_EQ(d.size(), truth.size());
         int64_t reached = 0;
+        // The untidy queue finalises by buckets 1/64 voxel wide: a hundredth of a voxel
+        // bounds its error here (measured: 0.0016 voxel at most on the 266k-voxel toy),
+        // and only a voxel within that of max_distance may fall on the other side of it.
+        const double tolerance = 0.01 * h;
         for (int32_t s = 0; s < idx.size(); ++s) {
           reached += std::isfinite(truth[s]);
-          if (std::isfinite(truth[s]))
-            ASSERT_NEAR(d[s], truth[s], 1e-6 * truth[s]) << "trial " << trial << " voxel " << s;
-          else
-            ASSERT_EQ(d[s], kInf) << "trial " << trial << " voxel " << s;
+          if (std::isfinite(truth[s]) && std::isfinite(d[s])) {
+            ASSERT_NEAR(d[s], truth[s], tolerance) << "trial " << trial << " voxel " << s;
+          } else if (std::isfinite(truth[s]) || std::isfinite(d[s])) {
+            const double finite = std::isfinite(truth[s]) ? truth[s] : d[s];
+            ASSERT_NEAR(finite, max_distance, tolerance) << "trial " << trial << " voxel " << s;
+          }
         }
         if (!seeds.empty()) {
           EXPECT_GT(reached, int64_t(seeds.size()));

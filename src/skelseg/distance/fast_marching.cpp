@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -12,102 +11,92 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// A heap entry packs (distance, solid id) into one integer whose order is the
-// lexicographic order of the pair: the bits of a non-negative float order like the float
-// itself, so one unsigned compare replaces the float compare plus the id tie-break.
-inline uint64_t key_of(float d, int32_t id) {
-  uint32_t bits;
-  std::memcpy(&bits, &d, sizeof bits);
-  return (uint64_t(bits) << 32) | uint32_t(id);
-}
-inline int32_t id_of(uint64_t key) { return int32_t(uint32_t(key)); }
-inline float distance_of(uint64_t key) {
-  const uint32_t bits = uint32_t(key >> 32);
-  float d;
-  std::memcpy(&d, &bits, sizeof d);
-  return d;
-}
-
-// The front's voxels: a 4-ary min-heap of keys with decrease-key. Each solid voxel has a
-// 16-byte record: its heap slot (kFar before the front reaches it, kFinal after) and its
-// smallest final neighbour along each axis, what the upwind update needs, gathered as
-// neighbours finalise instead of re-read through the neighbour table (a cache miss per
-// neighbour). Slot and minima are read together when a neighbour finalises; the heap
-// itself moves only 8-byte keys. (Session 11: the minima had lived beside the keys in the
-// heap, moved with them on every sift; this layout is about 5% faster at 128^3.)
-// Four children per level halve the depth of a binary heap and sit side by side.
-// Tried and dropped (bench_fast_marching, same run): a heap without decrease-key, pushing
-// a lowered voxel again, popped three times as often (a voxel is lowered about three
-// times as its neighbours finalise); a radix heap the same way, 1.7x slower; a bucket
-// ring 1/1000 voxel wide (every key lies within one voxel step h of the last popped),
-// even at 128^3 and 1.7x slower at 256^3 (a bucket's linear scan grows with the front).
+// The front: an untidy priority queue (Yatziv, Bartesaghi and Sapiro, "O(N)
+// implementation of the fast marching algorithm", J. Comput. Phys. 2006). Tentative
+// distances are sorted into buckets kBucketsPerStep to a grid step h, and the voxels of
+// the lowest non-empty bucket are finalised in any (deterministic: last in, first out)
+// order. A voxel may so be finalised before one up to h / kBucketsPerStep nearer, which
+// errs by about that much: measured at most 0.0016 voxel (mean 3e-5) against the exact
+// order on the 266k-voxel humanoid, and the tests hold it to a hundredth of a voxel. Every
+// operation is O(1): no heap sift, and no log factor when the grid grows.
+// The buckets are a ring: every key lies within one step h of the voxel just finalised
+// (an upwind solution exceeds its smallest neighbour by at most h), so 4 x
+// kBucketsPerStep buckets never wrap onto live keys.
+// Each solid voxel has one 20-byte record: its slot in its bucket (kFar before the front
+// reaches it, kFinal after), its smallest final neighbour along each axis (what the upwind
+// update needs, gathered as neighbours finalise instead of re-read through the neighbour
+// table) and its tentative distance. Its bucket is not stored: while the voxel is queued,
+// the lowest bucket cannot pass it, so bucket_of(tentative) finds it again.
+// History (bench_fast_marching): a 4-ary heap with decrease-key, exact order, was 17%
+// slower at 128^3 and 256^3 (session 11); without decrease-key it popped three times as
+// often; a radix heap with lazy deletion was 1.7x slower; exact order within 1/1000-step
+// buckets (a linear scan for the least key) grew slower with the front, 1.7x at 256^3.
 constexpr int32_t kFar = -1;
 constexpr int32_t kFinal = -2;
-using AxisMinima = std::array<float, 3>;
+
 struct VoxelState {
   int32_t slot;
-  AxisMinima minima;
+  std::array<float, 3> minima;
+  float tentative;
 };
 
-class FrontHeap {
+class FrontBuckets {
  public:
-  explicit FrontHeap(VoxelState* state) : state_(state) { keys_.reserve(4096); }
-  bool empty() const { return keys_.empty(); }
-  uint64_t key_at(int32_t slot) const { return keys_[size_t(slot)]; }
+  static constexpr uint64_t kBucketsPerStep = 64;
 
-  void push(uint64_t key) {
-    keys_.push_back(key);
-    sift_up(keys_.size() - 1, key);
+  FrontBuckets(VoxelState* state, float h)
+      : state_(state), buckets_per_metre_(double(kBucketsPerStep) / double(h)) {}
+  bool empty() const { return size_ == 0; }
+
+  // Queues voxel id (kFar) at distance d.
+  void push(int32_t id, float d) {
+    VoxelState& s = state_[id];
+    s.tentative = d;
+    append(id, s, bucket_of(d));
+    ++size_;
   }
-  // Lowers the key at `slot` (the new key must be smaller).
-  void decrease(int32_t slot, uint64_t key) { sift_up(size_t(slot), key); }
-
-  uint64_t pop(int32_t& next) {
-    const uint64_t top = keys_[0];
-    const uint64_t last = keys_.back();
-    keys_.pop_back();
-    const size_t n = keys_.size();
-    next = -1;
-    if (n == 0) return top;
-    const uint64_t* a = keys_.data();
-    size_t pos = 0;
-    for (;;) {
-      const size_t first = 4 * pos + 1;
-      if (first >= n) break;
-      size_t best = first;
-      if (first + 3 < n) {  // all four children: branch-free selection
-        best = a[first + 1] < a[best] ? first + 1 : best;
-        best = a[first + 2] < a[best] ? first + 2 : best;
-        best = a[first + 3] < a[best] ? first + 3 : best;
-      } else {
-        for (size_t c = first + 1; c < n; ++c) best = a[c] < a[best] ? c : best;
-      }
-      if (last <= a[best]) break;
-      place(pos, a[best]);
-      pos = best;
-    }
-    place(pos, last);
-    next = id_of(keys_[0]);
-    return top;
+  // Lowers the queued voxel id's distance to d.
+  void decrease(int32_t id, float d) {
+    VoxelState& s = state_[id];
+    const uint32_t from = bucket_of(s.tentative), to = bucket_of(d);
+    s.tentative = d;
+    if (from == to) return;
+    std::vector<int32_t>& old = ring_[from];
+    const int32_t moved = old.back();
+    old[size_t(s.slot)] = moved;
+    state_[moved].slot = s.slot;
+    old.pop_back();
+    append(id, s, to);
+  }
+  // Removes and returns a voxel of the lowest non-empty bucket (the front must not be empty).
+  int32_t pop() {
+    while (ring_[lowest_ & kMask].empty()) ++lowest_;
+    std::vector<int32_t>& b = ring_[lowest_ & kMask];
+    const int32_t id = b.back();
+    b.pop_back();
+    --size_;
+    return id;
   }
 
  private:
-  void place(size_t pos, uint64_t key) {
-    keys_[pos] = key;
-    state_[id_of(key)].slot = int32_t(pos);
+  static constexpr uint64_t kRing = 4 * kBucketsPerStep;
+  static constexpr uint64_t kMask = kRing - 1;
+
+  // A key below the lowest bucket (rounding in the upwind solve) joins the lowest.
+  uint32_t bucket_of(float d) const {
+    return uint32_t(std::max<uint64_t>(lowest_, uint64_t(double(d) * buckets_per_metre_)) & kMask);
   }
-  void sift_up(size_t pos, uint64_t key) {
-    while (pos > 0) {
-      const size_t parent = (pos - 1) >> 2;
-      if (keys_[parent] <= key) break;
-      place(pos, keys_[parent]);
-      pos = parent;
-    }
-    place(pos, key);
+  void append(int32_t id, VoxelState& s, uint32_t bucket) {
+    std::vector<int32_t>& to = ring_[bucket];
+    s.slot = int32_t(to.size());
+    to.push_back(id);
   }
 
-  std::vector<uint64_t> keys_;
   VoxelState* state_;
+  double buckets_per_metre_;
+  std::array<std::vector<int32_t>, kRing> ring_;
+  uint64_t lowest_ = 0;  // absolute index of the lowest bucket that may hold voxels
+  size_t size_ = 0;
 };
 
 // The upwind solution at a voxel from its three axis minima (any order), grid step h.
@@ -139,10 +128,10 @@ void fast_marching(const SolidIndex& index, double voxel_size, const std::vector
 
   distance.assign(size_t(n), kInf);
   if (0.0f > options.max_distance) return;  // even the seeds lie beyond it
-  std::vector<VoxelState> states(static_cast<size_t>(n), VoxelState{kFar, {kInf, kInf, kInf}});
+  std::vector<VoxelState> states(static_cast<size_t>(n), VoxelState{kFar, {kInf, kInf, kInf}, kInf});
   VoxelState* state = states.data();
   float* out = distance.data();
-  FrontHeap heap(state);
+  FrontBuckets front(state, h);
   const auto* nbs = index.neighbours.data();
   // Finalises v at distance dv and updates its neighbours on the front.
   auto finalise = [&](int32_t v, float dv) {
@@ -157,32 +146,35 @@ void fast_marching(const SolidIndex& index, double voxel_size, const std::vector
       float& along = su.minima[size_t(dir >> 1)];
       if (dv >= along) continue;  // u's other neighbour on this axis is nearer: no change
       along = dv;
-      const uint64_t k = key_of(solve_eikonal(su.minima[0], su.minima[1], su.minima[2], h), u);
+      const float t = solve_eikonal(su.minima[0], su.minima[1], su.minima[2], h);
       if (su.slot == kFar) {
-        heap.push(k);
-      } else if (k < heap.key_at(su.slot)) {
-        heap.decrease(su.slot, k);
+        front.push(u, t);
+      } else if (t < su.tentative) {
+        front.decrease(u, t);
       }
     }
   };
 
-  // The seeds (key (0, id)) would pop first, by increasing id, before any positive
-  // distance: finalise them so, without sifting them through the heap (a bone's seeds
-  // can be 40% of the solid). Marking them all final first only skips the updates of
-  // seeds not yet popped, which could never lower them below 0.
+  // The seeds (distance 0) are finalised first, in id order, without going through the
+  // front (a bone's seeds can be 40% of the solid). Marking them all final first only
+  // skips the updates of seeds not yet finalised, which could never lower them below 0.
   std::vector<int32_t> order(seeds);
   std::sort(order.begin(), order.end());
   order.erase(std::unique(order.begin(), order.end()), order.end());
   for (const int32_t s : order) state[s].slot = kFinal;
   for (const int32_t s : order) finalise(s, 0.0f);
 
-  while (!heap.empty()) {
-    int32_t next;
-    const uint64_t key = heap.pop(next);
-    if (next >= 0) __builtin_prefetch(&nbs[next]);
-    const float dv = distance_of(key);
-    if (dv > options.max_distance) break;
-    finalise(id_of(key), dv);
+  while (!front.empty()) {
+    const int32_t v = front.pop();
+    const float dv = state[v].tentative;
+    if (dv > options.max_distance) {
+      // Not finalised and never updated again: it stays +infinity. The rest of the front
+      // drains without spreading (its voxels are beyond the limit too, or within one
+      // bucket of it).
+      state[v].slot = kFinal;
+      continue;
+    }
+    finalise(v, dv);
   }
 }
 

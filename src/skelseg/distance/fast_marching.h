@@ -11,8 +11,11 @@
 //   one. Unlike Dijkstra on the 6-neighbour graph (the city-block metric, up to sqrt(3)
 //   too long on diagonals: the paper's Fig. 7 artifacts), this approximates the Euclidean
 //   metric; first order, it still overestimates oblique fronts by a few percent.
-// Deterministic: the heap orders by (distance, solid id), so ties pop by lowest id.
-// Cost: O(n log n) with n reached voxels; single-threaded (run bones in parallel).
+// Order: an untidy priority queue (fast_marching.cpp): voxels are finalised by buckets
+//   1/64 of a voxel wide, so a distance may differ from the exactly ordered method's by
+//   about that much (measured: at most 0.0016 voxel). Deterministic: the same inputs give
+//   the same bits on any thread count. max_distance is honoured to within one bucket.
+// Cost: O(n) with n reached voxels; single-threaded (run bones in parallel).
 #pragma once
 
 #include <cstdint>

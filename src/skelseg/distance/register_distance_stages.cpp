@@ -160,7 +160,7 @@ void register_distance_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "bone_distance";
-    s.version = 1;
+    s.version = 2;  // 2: the untidy queue (distances within 0.002 voxel of version 1's)
     s.inputs = {{"index", artifact_type<SolidIndex>()}, {"skeleton", artifact_type<Skeleton3d>()}};
     s.output_type = artifact_type<BoneField>();
     s.for_each = "bone";
