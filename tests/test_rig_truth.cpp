@@ -172,8 +172,9 @@ TEST_P(RigTruth, WeightsFollowTheTruthAndRealReadersAgree) {
   ScratchDir dir("rig-" + toy);
   const RigRun run = rig_of_synth(toy, dir.path());
   // Floors just under what the pipeline reaches today (dominant joint humanoid 80.2%,
-  // quadruped 71.0%; deep limb 68.4%, 69.6%); issue 5 asks 95% dominant joints and 0.9
-  // on the limb for every deep limb vertex. The losses: the bone labels behind the weights
+  // quadruped 70.5% since session 11's untidy fast marching, 71.0% before; deep limb
+  // 68.5%, 69.6%); issue 5 asks 95% dominant joints and 0.9 on the limb for every deep
+  // limb vertex. The losses: the bone labels behind the weights
   // (tests/test_mesh_truth.cpp, about 80%), and the generator's pelvis sphere (3.5 cm,
   // wider than the body around it) that seeds the pelvis bones inside the thighs, so mid
   // thigh vertices go to the pelvis joint (SKELSEG_DEEP=1 prints the failing groups).
