@@ -6,7 +6,7 @@
 //      fast marching options.
 // Out: per bone, distance per solid id (m, float, +infinity where unreachable).
 //      Memory: 4 bytes x solid voxels x bones for the result, plus per running bone
-//      ~16 bytes per solid voxel of scratch.
+//      20 bytes per solid voxel of scratch (fast_marching.cpp's per-voxel record).
 #pragma once
 
 #include <cstdint>

@@ -28,10 +28,11 @@ namespace {
 
 // Memory of the bone fields while they are computed and held for the segmentation:
 // 4 bytes per solid voxel and bone for the result, and for each bone being marched
-// (one per worker) ~16 bytes of scratch plus a 4-byte copy when it is cached.
+// (one per worker) a 20-byte record per solid voxel (fast_marching.cpp) plus a 4-byte
+// copy when it is cached.
 uint64_t bone_fields_bytes(uint64_t bones, uint64_t solid_voxels) {
   const uint64_t running = std::min<uint64_t>(bones, static_cast<uint64_t>(tbb::this_task_arena::max_concurrency()));
-  return bones * solid_voxels * 4 + running * solid_voxels * 20;
+  return bones * solid_voxels * 4 + running * solid_voxels * 24;
 }
 
 // The bones in tree order with their shapes (world), as the per-bone stages see them.
