@@ -2,6 +2,7 @@
 // per-item keys, corrupted entries, bad cache directories, concurrent runners.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <thread>
@@ -281,6 +282,44 @@ TEST(PipelineCache, LoadReportsProblemsWithoutThrowing) {
   EXPECT_EQ(bad.problem, "data digest mismatch");
   // Nothing is left behind in tmp/.
   EXPECT_TRUE(fs::is_empty(dir / "tmp"));
+}
+
+// The child half of StoreTakesBackTheDataWhenTheManifestCannotBeWritten, run under a
+// file-size limit that the entry's 1-byte data fits and its manifest does not.
+TEST(PipelineCacheChild, DISABLED_StoreUnderAFileSizeLimit) {
+  const char* cache_dir = std::getenv("SKELSEG_TEST_CACHE_DIR");
+  if (!cache_dir) GTEST_SKIP() << "run by StoreTakesBackTheDataWhenTheManifestCannotBeWritten";
+  signal(SIGXFSZ, SIG_IGN);  // past the limit a write fails with EFBIG, as in skelseg itself
+  StageCache cache(cache_dir);
+  CacheEntry e;
+  e.type = "number";
+  e.output_digest = digest_of(std::string("1"));
+  e.data = "1";
+  EXPECT_FALSE(cache.store(std::string(32, 'b'), e));
+}
+
+TEST(PipelineCache, StoreTakesBackTheDataWhenTheManifestCannotBeWritten) {
+  skelseg::testing::ScratchDir dir("cache_manifest_full");
+  const std::string key(32, 'b');
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  const auto res = skelseg::testing::run_shell(
+      "SKELSEG_TEST_CACHE_DIR='" + dir.path().string() + "' prlimit --fsize=64 '" + self.string() +
+      "' --gtest_also_run_disabled_tests --gtest_filter=PipelineCacheChild.DISABLED_StoreUnderAFileSizeLimit");
+  ASSERT_EQ(res.exit_code, 0) << res.output;
+  StageCache cache(dir.path());
+  // The data file had been written (1 byte fits) and was taken back: no entry, not a
+  // corrupt one, and nothing left in tmp/.
+  EXPECT_FALSE(fs::exists(cache.data_path(key)));
+  EXPECT_FALSE(fs::exists(cache.manifest_path(key)));
+  EXPECT_EQ(cache.load(key).status, CacheLookup::Status::absent);
+  EXPECT_TRUE(fs::is_empty(dir / "tmp"));
+  // Without the limit the same entry stores and reads back.
+  CacheEntry e;
+  e.type = "number";
+  e.output_digest = digest_of(std::string("1"));
+  e.data = "1";
+  ASSERT_TRUE(cache.store(key, e));
+  EXPECT_EQ(cache.load(key).status, CacheLookup::Status::hit);
 }
 
 TEST(PipelineCache, ExplainMissComparesIngredients) {
