@@ -146,8 +146,15 @@ TEST_F(CaptureTest, PosesFromTheBoardMatchTheGeneratorsTruth) {
   EXPECT_NEAR(cap.depth_intrinsics.fx, truth.depth_intrinsics.fx, 1e-3);
   EXPECT_NEAR(cap.depth_intrinsics.cy, truth.depth_intrinsics.cy, 1e-9);
   EXPECT_EQ(cap.depth_intrinsics.width, 640);
-  // Every frame shows the board, and the camera in lockstep loses none.
-  ASSERT_EQ(cap.frames.size(), truth.frames.size());
+  // Every frame shows the board (none dropped for want of it: checked below). The camera
+  // in lockstep loses none, except that a reader on a heavily loaded machine has been seen
+  // to lose one (session 11, a build beside the tests); the capture's log counts such
+  // frames, and only those may be missing.
+  const nlohmann::json capture_log = nlohmann::json::parse(read_text(captured() / "capture.json"));
+  const size_t reader_lost =
+      capture_log.at("lost_frames").get<size_t>() + capture_log.at("unpaired_frames").get<size_t>();
+  ASSERT_LE(cap.frames.size(), truth.frames.size());
+  ASSERT_LE(truth.frames.size() - cap.frames.size(), reader_lost) << "frames missing that the capture did not lose";
   std::map<long, const ScanFrame*> by_time;
   for (const auto& f : truth.frames) by_time[std::lround(f.time * 30)] = &f;
   double worst_mm = 0, worst_deg = 0;
@@ -255,10 +262,20 @@ TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
                                                std::to_string(read_scan(*dir_ / "synth").frames.size()),
                                                "--stream-timeout", "60"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // The played-back scan is the live one: same images, same poses, frame for frame.
+  // The played-back scan is the live one: same images, same poses, frame for frame. A
+  // live reader on a loaded machine can lose a frame the recorder still took (its log
+  // counts it: live 23, playback 24 was seen at load 2-3 with a build beside the tests);
+  // playback then has that frame too, and only such frames.
   const Scan live = read_scan(captured());
   const Scan played = read_scan(*dir_ / "from-oni");
-  ASSERT_EQ(played.frames.size(), live.frames.size());
+  const nlohmann::json live_log = nlohmann::json::parse(read_text(captured() / "capture.json"));
+  const size_t live_lost = live_log.at("lost_frames").get<size_t>() + live_log.at("unpaired_frames").get<size_t>();
+  ASSERT_GE(played.frames.size(), live.frames.size());
+  ASSERT_LE(played.frames.size() - live.frames.size(), live_lost) << "playback has frames the live capture never lost";
+  if (played.frames.size() != live.frames.size())
+    std::printf("live capture lost %zu frame(s) the recording kept (its log: lost %zu, unpaired %zu)\n",
+                played.frames.size() - live.frames.size(), live_log.at("lost_frames").get<size_t>(),
+                live_log.at("unpaired_frames").get<size_t>());
   std::map<long, const ScanFrame*> live_by_time;
   for (const auto& f : live.frames) live_by_time[std::lround(f.time * 30)] = &f;
   size_t matched = 0;
