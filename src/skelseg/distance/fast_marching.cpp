@@ -27,8 +27,9 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // update needs, gathered as neighbours finalise instead of re-read through the neighbour
 // table) and its tentative distance. Its bucket is not stored: while the voxel is queued,
 // the lowest bucket cannot pass it, so bucket_of(tentative) finds it again.
-// History (bench_fast_marching): a 4-ary heap with decrease-key, exact order, was 17%
-// slower at 128^3 and 256^3 (session 11); without decrease-key it popped three times as
+// History (bench_fast_marching): a 4-ary heap with decrease-key, exact order, took 20-30%
+// longer at 128^3; at 256^3, where the fields are memory-bound, the two are within noise
+// (session 11, bench/README.md); without decrease-key it popped three times as
 // often; a radix heap with lazy deletion was 1.7x slower; exact order within 1/1000-step
 // buckets (a linear scan for the least key) grew slower with the front, 1.7x at 256^3.
 constexpr int32_t kFar = -1;
