@@ -97,6 +97,35 @@ class CaptureTest : public ::testing::Test {
   static std::string synth_uri() { return "skelseg-synth:" + (*dir_ / "synth").string(); }
   static std::string scans_env() { return "SKELSEG_SYNTH_SCANS='" + (*dir_ / "synth").string() + "'"; }
 
+  // Frames a capture's reader lost or could not pair, by its own log (capture.json).
+  static size_t reader_losses(const fs::path& capture) {
+    const nlohmann::json log = nlohmann::json::parse(read_text(capture / "capture.json"));
+    return log.at("lost_frames").get<size_t>() + log.at("unpaired_frames").get<size_t>();
+  }
+
+  // Runs a capture into `out`, again (at most three times) while its log says the reader
+  // lost a frame. The synthetic camera's lockstep loses none on a normal machine, but on a
+  // heavily loaded one a reader has been seen to lose one that the .oni recorder still took
+  // (live 23 frames, playback 24; session 11, with a build beside the tests): that is the
+  // machine, not the code under test, and the capture counts it, so the fixture retries
+  // rather than the tests accepting a different scan. A retry first removes what the lossy
+  // run wrote: `out` and `also` (a capture refuses to overwrite). Returns the last result.
+  static CommandResult capture_without_losses(const fs::path& out, const std::vector<fs::path>& also,
+                                              const std::function<CommandResult()>& run) {
+    CommandResult r;
+    for (int attempt = 1; attempt <= 3; ++attempt) {
+      if (attempt > 1) {
+        fs::remove_all(out);
+        for (const fs::path& p : also) fs::remove_all(p);
+      }
+      r = run();
+      if (r.exit_code != 0 || !fs::exists(out / "capture.json") || reader_losses(out) == 0) return r;
+      std::printf("capture into %s: the reader lost %zu frame(s) under load (attempt %d)\n", out.string().c_str(),
+                  reader_losses(out), attempt);
+    }
+    return r;
+  }
+
   // One capture of the synthetic camera shared by the tests that judge it.
   static const fs::path& captured() {
     static const fs::path out = [] {
@@ -105,10 +134,12 @@ class CaptureTest : public ::testing::Test {
       // the other captures here stop at could end this one a frame early while the recorder
       // still took that frame (live 23 frames, playback 24, seen at load 13-16).
       const std::string frames = std::to_string(read_scan(*dir_ / "synth").frames.size());
-      const CommandResult r = run_with_openni(scans_env(), {"capture", "--device", synth_uri(), "--out", o.string(),
-                                                            "--board", (*dir_ / "synth" / "board.json").string(),
-                                                            "--record-oni", (*dir_ / "capture.oni").string(),
-                                                            "--frames", frames, "--stream-timeout", "60"});
+      const CommandResult r = capture_without_losses(o, {*dir_ / "capture.oni", *dir_ / "capture.calibration.json"}, [&] {
+        return run_with_openni(scans_env(), {"capture", "--device", synth_uri(), "--out", o.string(), "--board",
+                                             (*dir_ / "synth" / "board.json").string(), "--record-oni",
+                                             (*dir_ / "capture.oni").string(), "--frames", frames,
+                                             "--stream-timeout", "60"});
+      });
       EXPECT_EQ(r.exit_code, 0) << r.output;
       return o;
     }();
@@ -146,15 +177,8 @@ TEST_F(CaptureTest, PosesFromTheBoardMatchTheGeneratorsTruth) {
   EXPECT_NEAR(cap.depth_intrinsics.fx, truth.depth_intrinsics.fx, 1e-3);
   EXPECT_NEAR(cap.depth_intrinsics.cy, truth.depth_intrinsics.cy, 1e-9);
   EXPECT_EQ(cap.depth_intrinsics.width, 640);
-  // Every frame shows the board (none dropped for want of it: checked below). The camera
-  // in lockstep loses none, except that a reader on a heavily loaded machine has been seen
-  // to lose one (session 11, a build beside the tests); the capture's log counts such
-  // frames, and only those may be missing.
-  const nlohmann::json capture_log = nlohmann::json::parse(read_text(captured() / "capture.json"));
-  const size_t reader_lost =
-      capture_log.at("lost_frames").get<size_t>() + capture_log.at("unpaired_frames").get<size_t>();
-  ASSERT_LE(cap.frames.size(), truth.frames.size());
-  ASSERT_LE(truth.frames.size() - cap.frames.size(), reader_lost) << "frames missing that the capture did not lose";
+  // Every frame shows the board, and the camera in lockstep loses none.
+  ASSERT_EQ(cap.frames.size(), truth.frames.size());
   std::map<long, const ScanFrame*> by_time;
   for (const auto& f : truth.frames) by_time[std::lround(f.time * 30)] = &f;
   double worst_mm = 0, worst_deg = 0;
@@ -255,27 +279,17 @@ TEST_F(CaptureTest, OniRecordingGivesTheSameScanThroughTheSameCodePath) {
                                                      (*dir_ / "synth" / "board.json").string()});
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("calibration"), std::string::npos) << refused.output;
-  const CommandResult r = run_with_openni("", {"capture", "--device", oni.string(), "--out",
-                                               (*dir_ / "from-oni").string(), "--board",
-                                               (*dir_ / "synth" / "board.json").string(), "--calibration",
-                                               (*dir_ / "capture.calibration.json").string(), "--frames",
-                                               std::to_string(read_scan(*dir_ / "synth").frames.size()),
-                                               "--stream-timeout", "60"});
+  const CommandResult r = capture_without_losses(*dir_ / "from-oni", {}, [&] {
+    return run_with_openni("", {"capture", "--device", oni.string(), "--out", (*dir_ / "from-oni").string(),
+                                "--board", (*dir_ / "synth" / "board.json").string(), "--calibration",
+                                (*dir_ / "capture.calibration.json").string(), "--frames",
+                                std::to_string(read_scan(*dir_ / "synth").frames.size()), "--stream-timeout", "60"});
+  });
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // The played-back scan is the live one: same images, same poses, frame for frame. A
-  // live reader on a loaded machine can lose a frame the recorder still took (its log
-  // counts it: live 23, playback 24 was seen at load 2-3 with a build beside the tests);
-  // playback then has that frame too, and only such frames.
+  // The played-back scan is the live one: same images, same poses, frame for frame.
   const Scan live = read_scan(captured());
   const Scan played = read_scan(*dir_ / "from-oni");
-  const nlohmann::json live_log = nlohmann::json::parse(read_text(captured() / "capture.json"));
-  const size_t live_lost = live_log.at("lost_frames").get<size_t>() + live_log.at("unpaired_frames").get<size_t>();
-  ASSERT_GE(played.frames.size(), live.frames.size());
-  ASSERT_LE(played.frames.size() - live.frames.size(), live_lost) << "playback has frames the live capture never lost";
-  if (played.frames.size() != live.frames.size())
-    std::printf("live capture lost %zu frame(s) the recording kept (its log: lost %zu, unpaired %zu)\n",
-                played.frames.size() - live.frames.size(), live_log.at("lost_frames").get<size_t>(),
-                live_log.at("unpaired_frames").get<size_t>());
+  ASSERT_EQ(played.frames.size(), live.frames.size());
   std::map<long, const ScanFrame*> live_by_time;
   for (const auto& f : live.frames) live_by_time[std::lround(f.time * 30)] = &f;
   size_t matched = 0;
