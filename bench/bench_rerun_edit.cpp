@@ -1,22 +1,32 @@
 // One-node edit against a cold run (issue 6 item 1), in process (run_job, as skelsegd
-// runs jobs; the executable's own start-up, about 0.15 s of dynamic loading, is not in
-// it). A synthetic humanoid scan is run cold into an empty cache; then l_elbow's radius
-// is scaled in annotations.json (edit k by 1.05, 0.95, 1.10, 0.90, ...: each of the first 26
-// edits new, and none growing the node out of the fusion volume) and the job rerun with the
-// same cache (only shoulder->elbow and elbow->wrist fields should rerun, plus the stages
-// that depend on every bone); then rerun unchanged (every stage a hit). Prints one JSON line: solid
-// voxels, the three wall times, edit / cold, and the edit run's stages that took over
-// 5 ms, with their cache status; output writes too.
+// runs jobs; the executable's own start-up, 70-100 ms of dynamic loading here for
+// `skelseg --version`, is not in it). A synthetic humanoid scan is run cold into an empty
+// cache; then l_elbow's radius is scaled in annotations.json (edit k by 1.05, 0.95, 1.10,
+// 0.90, ...: each of the first 26 edits new, and none growing the node out of the fusion
+// volume) and the job rerun with the same cache (only shoulder->elbow and elbow->wrist
+// fields should rerun, plus the stages that depend on every bone); then rerun unchanged
+// (every stage a hit). Each time is the whole run_job call, report.html and the output
+// folder's commit included (report.json's own wall_s, also printed, stops before them).
+// Prints one JSON line: solid voxels, the three wall times, edit / cold, the edit run's
+// stages that took over 5 ms with their cache status, its output writes, and its I/O
+// floor: the files the median edit wrote (its new cache entries and its outputs), written
+// again from memory with nothing computed (io_floor_s), and edit / floor.
 // girth 1.55 is the paper's Bear_white2 size (about 265k solid voxels at 128^3).
 // Usage: bench_rerun_edit [girth=1.55] [threads=2] [work_dir=/tmp/skelseg-bench-edit] [edits=5]
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "skelseg/core/log.h"
@@ -25,6 +35,53 @@
 
 namespace fs = std::filesystem;
 using namespace skelseg;
+
+namespace {
+
+// Every regular file under `dir`, with its size.
+std::map<std::string, uintmax_t> files_under(const fs::path& dir) {
+  std::map<std::string, uintmax_t> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[e.path().string()] = e.file_size();
+  return files;
+}
+
+// The I/O floor of a run that writes files of these sizes: each made in fresh memory,
+// written with write(), fsync()ed and renamed into place, as run_job and the cache write
+// theirs (without the fsync() with sync = false); two at a time, nothing computed. A run
+// that must write these bytes can be no faster than this on this machine. Best of `repeats`.
+double io_floor_s(const std::vector<uintmax_t>& sizes, const fs::path& dir, int repeats, bool sync) {
+  double best = 1e9;
+  for (int r = 0; r < repeats; ++r) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const auto t0 = std::chrono::steady_clock::now();
+    tbb::parallel_for(size_t(0), sizes.size(), [&](size_t k) {
+      const std::string bytes(sizes[k], char('a' + k % 26));
+      const fs::path tmp = dir / (std::to_string(k) + ".tmp");
+      const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0) throw std::runtime_error("io_floor: cannot create " + tmp.string());
+      for (size_t done = 0; done < bytes.size();) {
+        const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (w <= 0) throw std::runtime_error("io_floor: cannot write " + tmp.string());
+        done += size_t(w);
+      }
+      if (sync) ::fsync(fd);
+      ::close(fd);
+      fs::rename(tmp, dir / std::to_string(k));
+    });
+    if (sync) {
+      const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+      ::fsync(d);
+      ::close(d);
+    }
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  fs::remove_all(dir);
+  return best;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const double girth = argc > 1 ? std::atof(argv[1]) : 1.55;
@@ -56,7 +113,11 @@ int main(int argc, char** argv) {
     spec.out = work / out;
     spec.cache = work / "cache";
     const double cpu0 = cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
     nlohmann::json report = run_job(spec).report;
+    // The whole call: report.json's wall_s stops before report.json, report.html and the
+    // folder's commit (fsync, rename) are written.
+    report["bench_total_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     report["bench_cpu_s"] = cpu_seconds() - cpu0;
     return report;
   };
@@ -66,6 +127,7 @@ int main(int argc, char** argv) {
   std::ifstream(scan.annotations) >> ann;
   const double radius0 = ann["skeleton"]["nodes"]["l_elbow"]["radius"].get<double>();
   std::vector<nlohmann::json> edit_reports;
+  std::vector<std::vector<uintmax_t>> edit_cache_files, edit_output_files;
   fs::path edited;
   for (int k = 0; k < edits; ++k) {
     const double step = 0.05 * (k / 2 + 1);
@@ -73,12 +135,19 @@ int main(int argc, char** argv) {
     ann["skeleton"]["nodes"]["l_elbow"]["radius"] = radius0 * factor;
     edited = work / ("edited-" + std::to_string(k) + ".json");
     std::ofstream(edited) << ann.dump(1);
+    const auto cache_before = files_under(work / "cache");
     edit_reports.push_back(run(edited, "out-edit"));
+    std::vector<uintmax_t> cache_files, output_files;  // the files this edit wrote
+    for (const auto& [path, size] : files_under(work / "cache"))
+      if (!cache_before.count(path)) cache_files.push_back(size);
+    for (const auto& [path, size] : files_under(work / "out-edit")) output_files.push_back(size);
+    edit_cache_files.push_back(cache_files);
+    edit_output_files.push_back(output_files);
   }
   const nlohmann::json again = run(edited, "out-again");
   std::vector<double> each, each_cpu;
   for (const auto& r : edit_reports) {
-    each.push_back(r["wall_s"].get<double>());
+    each.push_back(r["bench_total_s"].get<double>());
     each_cpu.push_back(r["bench_cpu_s"].get<double>());
   }
   std::vector<double> sorted_cpu = each_cpu;
@@ -86,7 +155,22 @@ int main(int argc, char** argv) {
   std::vector<size_t> order(each.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return each[a] < each[b]; });
-  const nlohmann::json& edit = edit_reports[order[order.size() / 2]];
+  const size_t median = order[order.size() / 2];
+  const nlohmann::json& edit = edit_reports[median];
+  const std::vector<uintmax_t>& cache_files = edit_cache_files[median];
+  const std::vector<uintmax_t>& output_files = edit_output_files[median];
+  std::vector<uintmax_t> all_files = cache_files;
+  all_files.insert(all_files.end(), output_files.begin(), output_files.end());
+  auto total = [](const std::vector<uintmax_t>& sizes) {
+    uintmax_t sum = 0;
+    for (uintmax_t b : sizes) sum += b;
+    return sum;
+  };
+  const fs::path floor_dir = work / "io-floor";
+  const double floor_s = io_floor_s(all_files, floor_dir, 5, true);
+  const double floor_outputs_s = io_floor_s(output_files, floor_dir, 5, true);
+  const double floor_cache_s = io_floor_s(cache_files, floor_dir, 5, true);
+  const double floor_nosync_s = io_floor_s(all_files, floor_dir, 5, false);
 
   nlohmann::json slow = nlohmann::json::array();
   int bones_rerun = 0;
@@ -95,7 +179,7 @@ int main(int argc, char** argv) {
     if (s["wall_s"].get<double>() > 0.005)
       slow.push_back({{"stage", s["name"]}, {"item", s["item"]}, {"cache", s["cache"]}, {"ms", 1e3 * s["wall_s"].get<double>()}});
   }
-  const double c = cold["wall_s"], e = edit["wall_s"], a = again["wall_s"];
+  const double c = cold["bench_total_s"], e = edit["bench_total_s"], a = again["bench_total_s"];
   nlohmann::json line = {{"tool", "skelseg"},
                          {"girth", girth},
                          {"threads", threads},
@@ -109,6 +193,16 @@ int main(int argc, char** argv) {
                          {"edit_cpu_s_each", each_cpu},
                          {"all_hits_s", a},
                          {"edit_over_cold", e / c},
+                         {"edit_report_wall_s", edit["wall_s"]},
+                         {"edit_cache_files", cache_files.size()},
+                         {"edit_cache_bytes", total(cache_files)},
+                         {"edit_output_files", output_files.size()},
+                         {"edit_output_bytes", total(output_files)},
+                         {"edit_io_floor_s", floor_s},
+                         {"edit_io_floor_outputs_s", floor_outputs_s},
+                         {"edit_io_floor_cache_s", floor_cache_s},
+                         {"edit_io_floor_without_fsync_s", floor_nosync_s},
+                         {"edit_over_io_floor", e / floor_s},
                          {"bones_rerun", bones_rerun},
                          {"edit_stages_over_5ms", slow},
                          {"edit_output_writes", edit["output_writes"]}};
