@@ -16,10 +16,10 @@
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +27,7 @@
 #include <fstream>
 #include <map>
 #include <stdexcept>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "skelseg/core/log.h"
@@ -48,28 +49,42 @@ std::map<std::string, uintmax_t> files_under(const fs::path& dir) {
 
 // The I/O floor of a run that writes files of these sizes: each made in fresh memory,
 // written with write(), fsync()ed and renamed into place, as run_job and the cache write
-// theirs (without the fsync() with sync = false); two at a time, nothing computed. A run
-// that must write these bytes can be no faster than this on this machine. Best of `repeats`.
+// theirs (without the fsync() with sync = false), nothing computed. A run that must write
+// these bytes can be no faster than this on this machine. Best of `repeats` for each of two
+// schedules (every file on its own thread; two threads taking the files in turn).
 double io_floor_s(const std::vector<uintmax_t>& sizes, const fs::path& dir, int repeats, bool sync) {
   double best = 1e9;
-  for (int r = 0; r < repeats; ++r) {
+  for (int r = 0; r < 2 * repeats; ++r) {
+    const size_t writers = r % 2 == 0 ? std::max<size_t>(1, sizes.size()) : 2;
     fs::remove_all(dir);
     fs::create_directories(dir);
     const auto t0 = std::chrono::steady_clock::now();
-    tbb::parallel_for(size_t(0), sizes.size(), [&](size_t k) {
-      const std::string bytes(sizes[k], char('a' + k % 26));
-      const fs::path tmp = dir / (std::to_string(k) + ".tmp");
-      const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd < 0) throw std::runtime_error("io_floor: cannot create " + tmp.string());
-      for (size_t done = 0; done < bytes.size();) {
-        const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-        if (w <= 0) throw std::runtime_error("io_floor: cannot write " + tmp.string());
-        done += size_t(w);
-      }
-      if (sync) ::fsync(fd);
-      ::close(fd);
-      fs::rename(tmp, dir / std::to_string(k));
-    });
+    // `writers` threads take the files in turn: all at once lets the disk see every
+    // fsync together; two at a time reuses the freed memory (fresh memory is dear here).
+    std::atomic<bool> failed{false};
+    std::atomic<size_t> next{0};
+    std::vector<std::thread> pool;
+    for (size_t w = 0; w < writers; ++w)
+      pool.emplace_back([&] {
+        for (size_t k = next++; k < sizes.size() && !failed; k = next++) {
+          const std::string bytes(sizes[k], char('a' + k % 26));
+          const fs::path tmp = dir / (std::to_string(k) + ".tmp");
+          const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+          if (fd < 0) return failed.store(true);
+          for (size_t done = 0; done < bytes.size();) {
+            const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+            if (n <= 0) return failed.store(true);
+            done += size_t(n);
+          }
+          if (sync) ::fsync(fd);
+          ::close(fd);
+          std::error_code ec;
+          fs::rename(tmp, dir / std::to_string(k), ec);
+          if (ec) failed.store(true);
+        }
+      });
+    for (std::thread& t : pool) t.join();
+    if (failed) throw std::runtime_error("io_floor: cannot write the files in " + dir.string());
     if (sync) {
       const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
       ::fsync(d);
