@@ -104,12 +104,13 @@ class CaptureTest : public ::testing::Test {
   }
 
   // Runs a capture into `out`, again (at most three times) while its log says the reader
-  // lost a frame. The synthetic camera's lockstep loses none on a normal machine, but on a
-  // heavily loaded one a reader has been seen to lose one that the .oni recorder still took
-  // (live 23 frames, playback 24; session 11, with a build beside the tests): that is the
-  // machine, not the code under test, and the capture counts it, so the fixture retries
-  // rather than the tests accepting a different scan. A retry first removes what the lossy
-  // run wrote: `out` and `also` (a capture refuses to overwrite). Returns the last result.
+  // lost a frame. Only for an .oni played back by OpenNI2's own player, whose pacing by
+  // pokes (one frame each time the reader waits) we cannot see into: the live capture of the
+  // synthetic camera is paced by the reader's acknowledgements (capture/frame_read_ack.h)
+  // and must lose nothing. Its poke pacing lost one frame once under heavy load (live 23
+  // frames, playback 24; session 11), which is why the acknowledgements exist. A retry
+  // first removes what the lossy run wrote: `out` and `also` (a capture refuses to
+  // overwrite). Returns the last result.
   static CommandResult capture_without_losses(const fs::path& out, const std::vector<fs::path>& also,
                                               const std::function<CommandResult()>& run) {
     CommandResult r;
@@ -134,13 +135,14 @@ class CaptureTest : public ::testing::Test {
       // the other captures here stop at could end this one a frame early while the recorder
       // still took that frame (live 23 frames, playback 24, seen at load 13-16).
       const std::string frames = std::to_string(read_scan(*dir_ / "synth").frames.size());
-      const CommandResult r = capture_without_losses(o, {*dir_ / "capture.oni", *dir_ / "capture.calibration.json"}, [&] {
-        return run_with_openni(scans_env(), {"capture", "--device", synth_uri(), "--out", o.string(), "--board",
-                                             (*dir_ / "synth" / "board.json").string(), "--record-oni",
-                                             (*dir_ / "capture.oni").string(), "--frames", frames,
-                                             "--stream-timeout", "60"});
-      });
+      const CommandResult r =
+          run_with_openni(scans_env(), {"capture", "--device", synth_uri(), "--out", o.string(), "--board",
+                                        (*dir_ / "synth" / "board.json").string(), "--record-oni",
+                                        (*dir_ / "capture.oni").string(), "--frames", frames, "--stream-timeout", "60"});
       EXPECT_EQ(r.exit_code, 0) << r.output;
+      if (fs::exists(o / "capture.json")) {
+        EXPECT_EQ(reader_losses(o), 0u) << "the live capture is paced by acknowledgements: nothing may be lost";
+      }
       return o;
     }();
     return out;
@@ -197,6 +199,24 @@ TEST_F(CaptureTest, PosesFromTheBoardMatchTheGeneratorsTruth) {
   EXPECT_EQ(log["format"], "skelseg-capture/1");
   EXPECT_EQ(log["frames_dropped"], 0);
   EXPECT_EQ(log["frames_kept"].get<size_t>(), cap.frames.size());
+}
+
+// The capture acknowledges every frame it reads (capture/frame_read_ack.h): with the
+// synthetic camera paced by acknowledgements alone, a capture that sent none would get
+// the first pair and then wait out its stream timeout.
+TEST_F(CaptureTest, CaptureAcknowledgesEveryFrameItReads) {
+  const size_t frames = read_scan(*dir_ / "synth").frames.size();
+  const fs::path out = *dir_ / "acknowledged";
+  const CommandResult r = run_with_openni(
+      scans_env() + " SKELSEG_SYNTH_LOCKSTEP=ack",
+      {"capture", "--device", synth_uri(), "--out", out.string(), "--board", (*dir_ / "synth" / "board.json").string(),
+       "--frames", std::to_string(frames), "--stream-timeout", "20"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json log = nlohmann::json::parse(read_text(out / "capture.json"));
+  EXPECT_EQ(log.at("frames_read").get<size_t>(), frames) << log.dump(1);
+  EXPECT_EQ(log.at("lost_frames").get<size_t>(), 0u);
+  EXPECT_EQ(log.at("unpaired_frames").get<size_t>(), 0u);
+  EXPECT_EQ(read_scan(out).frames.size(), frames);
 }
 
 TEST_F(CaptureTest, CapturedScanFusesToTheGeneratorsSurface) {

@@ -9,9 +9,13 @@
 // initialisation with the URI "skelseg-synth:FOLDER"; such a URI is also accepted by
 // tryDevice. SKELSEG_SYNTH_SENSORS=depth makes the devices depth-only (no colour
 // sensor), for testing the capture's error path. SKELSEG_SYNTH_LOCKSTEP=1 serves the
-// next frame pair only when the reader has taken the last (OpenNI2 pokes the device
-// through tryManualTrigger while a reader waits with nothing unread), so tests on a
-// loaded machine lose no frame; otherwise frames come at SKELSEG_SYNTH_FPS, as a camera.
+// next frame pair only when the reader has taken the last, so tests on a loaded machine
+// lose no frame; otherwise frames come at SKELSEG_SYNTH_FPS, as a camera. A reader that
+// asks whether the device takes frame-read acknowledgements (skelseg capture does:
+// src/skelseg/capture/frame_read_ack.h) is paced by them; any other reader by OpenNI2's
+// pokes (tryManualTrigger, sent while a reader waits with nothing unread), which can
+// count a frame raised just before the poke as read. SKELSEG_SYNTH_LOCKSTEP=ack paces by
+// acknowledgements only: a reader that sends none gets the first pair and no more.
 // Field of view: 2 atan(w / (2 fx)) horizontally, likewise vertically, so a reader
 // that takes the principal point at the image centre recovers the scan's intrinsics.
 //
@@ -36,6 +40,7 @@
 #include <thread>
 #include <vector>
 
+#include "skelseg/capture/frame_read_ack.h"
 #include "skelseg/io/read_image_file.h"
 
 namespace {
@@ -209,7 +214,8 @@ class SynthDevice : public oni::driver::DeviceBase {
     fps_ = f ? std::max(1, std::atoi(f)) : 30;
     with_color_ = colour_enabled();
     const char* lockstep = std::getenv("SKELSEG_SYNTH_LOCKSTEP");
-    lockstep_ = lockstep && std::string(lockstep) == "1";
+    acks_only_ = lockstep && std::string(lockstep) == "ack";
+    lockstep_ = acks_only_ || (lockstep && std::string(lockstep) == "1");
     depth_mode_ = stream_mode(ONI_PIXEL_FORMAT_DEPTH_1_MM);
     color_mode_ = stream_mode(ONI_PIXEL_FORMAT_RGB888);
     sensors_[0] = {ONI_SENSOR_DEPTH, 1, &depth_mode_};
@@ -257,7 +263,15 @@ class SynthDevice : public oni::driver::DeviceBase {
   }
 
   OniBool isImageRegistrationModeSupported(OniImageRegistrationMode) override { return TRUE; }
-  OniBool isPropertySupported(int id) override { return id == ONI_DEVICE_PROPERTY_IMAGE_REGISTRATION; }
+  // A reader that asks about acknowledgements is taken at its word: from then on the
+  // lockstep waits for them (it asks before it reads the first frame).
+  OniBool isPropertySupported(int id) override {
+    if (id == skelseg::kFrameReadAckProperty) {
+      reader_acks_ = true;
+      return TRUE;
+    }
+    return id == ONI_DEVICE_PROPERTY_IMAGE_REGISTRATION;
+  }
   OniStatus getProperty(int id, void* data, int* size) override {
     if (id != ONI_DEVICE_PROPERTY_IMAGE_REGISTRATION || *size < static_cast<int>(sizeof(OniImageRegistrationMode)))
       return ONI_STATUS_NOT_SUPPORTED;
@@ -266,6 +280,13 @@ class SynthDevice : public oni::driver::DeviceBase {
     return ONI_STATUS_OK;
   }
   OniStatus setProperty(int id, const void* data, int size) override {
+    if (id == skelseg::kFrameReadAckProperty && size == static_cast<int>(sizeof(int))) {
+      int read = 0;
+      std::memcpy(&read, data, sizeof read);
+      frames_read_ = read;
+      wake_.notify_all();
+      return ONI_STATUS_OK;
+    }
     if (id != ONI_DEVICE_PROPERTY_IMAGE_REGISTRATION || size != static_cast<int>(sizeof(OniImageRegistrationMode)))
       return ONI_STATUS_NOT_SUPPORTED;
     // The scan's depth is registered to its colour already; either mode serves it as is.
@@ -298,10 +319,13 @@ class SynthDevice : public oni::driver::DeviceBase {
         continue;
       }
       if (lockstep_) {
-        // The next pair only once the reader has taken the last one (its wait poked us
-        // after both frames were out): a slow reader loses nothing.
-        if (next > 0 && !wake_.wait_for(lock, std::chrono::milliseconds(10),
-                                         [this] { return quit_ || poked_at_.load() >= raised_.load(); }))
+        // The next pair only once the reader has taken the last one (it acknowledged
+        // every frame raised, or its wait poked us after both frames were out): a slow
+        // reader loses nothing.
+        auto taken = [this] {
+          return (reader_acks_ || acks_only_ ? frames_read_.load() : poked_at_.load()) >= raised_.load();
+        };
+        if (next > 0 && !wake_.wait_for(lock, std::chrono::milliseconds(10), [&] { return quit_ || taken(); }))
           continue;
         if (quit_) break;
       } else if (wake_.wait_until(lock, due, [this] { return quit_; })) {
@@ -332,7 +356,10 @@ class SynthDevice : public oni::driver::DeviceBase {
   int fps_ = 30;
   bool with_color_ = true;
   bool lockstep_ = false;
+  bool acks_only_ = false;  // SKELSEG_SYNTH_LOCKSTEP=ack
   std::atomic<long> raised_{0}, poked_at_{-1};  // frames raised; raised_ at the last poke
+  std::atomic<long> frames_read_{0};            // the reader's last acknowledgement
+  std::atomic<bool> reader_acks_{false};        // the reader asked about acknowledgements
   OniVideoMode depth_mode_, color_mode_;
   OniSensorInfo sensors_[2];
   OniImageRegistrationMode registration_ = ONI_IMAGE_REGISTRATION_OFF;

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "skelseg/capture/aruco_board.h"
+#include "skelseg/capture/frame_read_ack.h"
 #include "skelseg/capture/open_capture_device.h"
 #include "skelseg/capture/read_calibration.h"
 #include "skelseg/capture/read_marker_board.h"
@@ -158,13 +159,16 @@ CaptureResult capture_scan(const CaptureOptions& o) {
   openni::VideoStream* streams[2] = {&dev->depth, &dev->color};
   Pending depth, color;
   int pairs = 0, unpaired = 0, lost = 0, last_depth_index = -1, last_color_index = -1;
+  // A device that paces itself by its reader is told of every frame read (frame_read_ack.h).
+  const bool acknowledge = dev->device.isPropertySupported(kFrameReadAckProperty);
+  int frames_read = 0;
   const int timeout_ms = static_cast<int>(std::lround(o.end_of_stream_s * 1000.0));
   const auto max_dt_us = static_cast<uint64_t>(std::llround(o.max_pair_dt_s * 1e6));
   std::string stop_reason = "frame limit";
   try {
     while (pairs < o.max_frames) {
-      // Waiting also tells a manually triggered source (an .oni played at speed -1, the
-      // synthetic camera in lockstep) that the reader is ready for the next frame.
+      // Waiting also tells a manually triggered source (an .oni played at speed -1, a
+      // device paced by its reader's pokes) that the reader is ready for the next frame.
       int ready = -1;
       const openni::Status status = openni::OpenNI::waitForAnyStream(streams, 2, &ready, timeout_ms);
       if (status == openni::STATUS_TIME_OUT) {
@@ -176,7 +180,10 @@ CaptureResult capture_scan(const CaptureOptions& o) {
         break;
       }
       openni::VideoFrameRef frame;
-      if (streams[ready]->readFrame(&frame) != openni::STATUS_OK || !frame.isValid()) continue;
+      const bool read = streams[ready]->readFrame(&frame) == openni::STATUS_OK && frame.isValid();
+      // Acknowledged even when unreadable: the device's frame is gone either way.
+      if (acknowledge) dev->device.setProperty(kFrameReadAckProperty, ++frames_read);
+      if (!read) continue;
       // A stream only holds its latest frame: gaps in its numbers are frames a slow reader lost.
       int& last = ready == 0 ? last_depth_index : last_color_index;
       if (last >= 0 && frame.getFrameIndex() > last + 1) lost += frame.getFrameIndex() - last - 1;
