@@ -39,9 +39,10 @@ PY
       done
       ;;
     rerun)
-      # One-node edit (l_elbow radius x1.1) against a cold run, in process, on the 265k-voxel
-      # humanoid (issue 6 item 1: at most 0.1 s and 10% of the cold run); no peer (the
-      # paper's prototype took 10-20 s per edit).
+      # One-node edit (l_elbow's radius scaled, 5 edits) against a cold run, in process, on the
+      # 265k-voxel humanoid (issue 6 item 1: at most 0.1 s and 10% of the cold run), and the
+      # I/O floor of the edit's fsynced writes; no peer (the paper's prototype took 10-20 s
+      # per edit).
       "$build/bench_rerun_edit" 1.55 2 "$work/rerun"
       ;;
     export)
