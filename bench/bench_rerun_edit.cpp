@@ -71,13 +71,14 @@ double io_floor_s(const std::vector<uintmax_t>& sizes, const fs::path& dir, int 
           const fs::path tmp = dir / (std::to_string(k) + ".tmp");
           const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
           if (fd < 0) return failed.store(true);
-          for (size_t done = 0; done < bytes.size();) {
+          bool ok = true;
+          for (size_t done = 0; ok && done < bytes.size();) {
             const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-            if (n <= 0) return failed.store(true);
-            done += size_t(n);
+            ok = n > 0;
+            if (ok) done += size_t(n);
           }
-          if (sync) ::fsync(fd);
-          ::close(fd);
+          if (ok && sync) ok = ::fsync(fd) == 0;
+          if (::close(fd) != 0 || !ok) return failed.store(true);
           std::error_code ec;
           fs::rename(tmp, dir / std::to_string(k), ec);
           if (ec) failed.store(true);
