@@ -139,6 +139,10 @@ if(SKELSEG_BUILD_TESTS)
       skelseg_setup_failure_probe_plain)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endforeach()
+  # The rig-quality peer (bench/blender_bone_heat.py: Blender's bone heat) tested against
+  # its own small cases; exit code 77 (no Blender) counts as skipped.
+  add_test(NAME BlenderBoneHeatPeer COMMAND bash ${CMAKE_SOURCE_DIR}/bench/test_blender_bone_heat.sh)
+  set_tests_properties(BlenderBoneHeatPeer PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
 if(SKELSEG_BUILD_BENCH)

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
 # run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
-# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh] [export] [rerun]
+# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh] [export] [rerun] [rig]
 # Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
 totals=()
-[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export rerun)
+[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export rerun rig)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
@@ -98,6 +98,15 @@ print(f"mesh with cuts {m['resolution']}^3 girth {m['girth']}, {m['solid_voxels'
       f"({m['openvdb_quads']} quads): ours / OpenVDB = {m['ours_over_openvdb']:.1f}")
 PY
       done
+      ;;
+    rig)
+      # Rig quality on real artist rigs (issue 23 item 2): every case of
+      # tests/data/rig_cases/cases.json scanned, rigged by skelseg and by Blender's bone heat
+      # (on the fused surface, largest piece, x10: its best setting; and on skelseg's own
+      # mesh), all scored against the artist's weights by the same code. Not timed.
+      "$build/bench_rig_quality" tests/data/rig_cases/cases.json "$(cd .. && pwd)/shared/external/models" "$work/rig" \
+        2> "$work/rig.jsonl"
+      cat "$work/rig.jsonl"
       ;;
     *) echo "unknown benchmark case: $c" >&2; exit 2 ;;
   esac

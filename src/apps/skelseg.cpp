@@ -75,13 +75,24 @@ void add_synth(CLI::App& app, int* result) {
   auto board = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand(
       "synth",
-      "Write a synthetic RGB-D scan of a procedural plush toy (skelseg-scan/1), its annotations and "
-      "its ground truth (labelled surface, nodes, ground plane). Deterministic by seed.");
+      "Write a synthetic RGB-D scan of a procedural plush toy, or of an artist's rigged character "
+      "(--model, --pose) (skelseg-scan/1), its annotations and its ground truth (labelled surface, "
+      "nodes, ground plane; for a character also its posed mesh and artist weights). Deterministic by seed.");
   sub->add_option("--out", *out, "Output folder (scan.json, depth/, color/, annotations.json, truth.json)")
       ->required();
   sub->add_option("--toy", opts->toy, "humanoid (bear) or quadruped (dog)")
       ->check(CLI::IsMember({"humanoid", "quadruped"}))
       ->capture_default_str();
+  sub->add_option("--model", opts->model_file,
+                  "A rigged character (.glb with a skin) to pose and scan instead of a procedural toy")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--pose", opts->pose_file,
+                  "With --model: the pose file (skelseg-pose/1): joint rotations, size, the template and "
+                  "how the model's joints map onto its nodes")
+      ->check(CLI::ExistingFile);
+  sub->get_option("--model")->needs(sub->get_option("--pose"));
+  sub->get_option("--pose")->needs(sub->get_option("--model"));
+  sub->get_option("--toy")->excludes(sub->get_option("--model"));
   sub->add_option("--seed", opts->seed, "Random seed")->capture_default_str();
   sub->add_option("--cameras", opts->cameras, "Number of cameras, 24..48")->capture_default_str();
   sub->add_option("--rings", opts->rings, "Camera rings, 2..3")->capture_default_str();

@@ -8,61 +8,11 @@
 #include <vector>
 
 #include "skelseg/core/error.h"
+#include "skelseg/io/read_gltf_accessor.h"
 
 namespace skelseg {
 
 namespace {
-
-// One accessor as doubles, `components` per element (normalised integers are not
-// rescaled: write_gltf stores none that need it).
-std::vector<double> read_accessor(const tinygltf::Model& model, int index, int components, const std::string& file,
-                                  const std::string& field) {
-  if (index < 0 || size_t(index) >= model.accessors.size()) throw InputError(file, field, "no such accessor");
-  const tinygltf::Accessor& a = model.accessors[size_t(index)];
-  if (tinygltf::GetNumComponentsInType(uint32_t(a.type)) != components)
-    throw InputError(file, field, "expected " + std::to_string(components) + " components per element");
-  if (a.bufferView < 0 || size_t(a.bufferView) >= model.bufferViews.size())
-    throw InputError(file, field, "accessor without a buffer view");
-  const tinygltf::BufferView& view = model.bufferViews[size_t(a.bufferView)];
-  if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size()) throw InputError(file, field, "no buffer");
-  const std::vector<unsigned char>& buffer = model.buffers[size_t(view.buffer)].data;
-  const int size = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
-  if (size <= 0) throw InputError(file, field, "unknown component type");
-  const size_t stride = view.byteStride > 0 ? view.byteStride : size_t(size) * size_t(components);
-  const size_t start = view.byteOffset + a.byteOffset;
-  if (a.count > 0 && start + (a.count - 1) * stride + size_t(size) * size_t(components) > buffer.size())
-    throw InputError(file, field, "accessor runs past its buffer");
-  std::vector<double> out(a.count * size_t(components));
-  for (size_t i = 0; i < a.count; ++i)
-    for (int c = 0; c < components; ++c) {
-      const unsigned char* p = buffer.data() + start + i * stride + size_t(c) * size_t(size);
-      double v = 0;
-      switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-          float f;
-          std::memcpy(&f, p, 4);
-          v = f;
-          break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = *p; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-          uint16_t s;
-          std::memcpy(&s, p, 2);
-          v = s;
-          break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-          uint32_t u;
-          std::memcpy(&u, p, 4);
-          v = u;
-          break;
-        }
-        default: throw InputError(file, field, "unsupported component type " + std::to_string(a.componentType));
-      }
-      out[i * size_t(components) + size_t(c)] = v;
-    }
-  return out;
-}
 
 uint8_t linear_to_srgb_byte(double linear) {
   linear = std::min(1.0, std::max(0.0, linear));
@@ -92,10 +42,10 @@ Rig read_glb_rig(const std::filesystem::path& path) {
 
   Rig rig;
   rig.name = model.nodes.empty() ? "" : model.nodes[0].name;
-  const std::vector<double> positions = read_accessor(model, attribute("POSITION"), 3, file, attributes + "POSITION");
+  const std::vector<double> positions = read_gltf_accessor(model, attribute("POSITION"), 3, file, attributes + "POSITION");
   const size_t n = positions.size() / 3;
   auto per_vertex = [&](const char* name, int components) {
-    std::vector<double> v = read_accessor(model, attribute(name), components, file, attributes + name);
+    std::vector<double> v = read_gltf_accessor(model, attribute(name), components, file, attributes + name);
     if (v.size() != n * size_t(components))
       throw InputError(file, attributes + name, "expected " + std::to_string(n) + " elements, as POSITION has");
     return v;
@@ -123,7 +73,7 @@ Rig read_glb_rig(const std::filesystem::path& path) {
       rig.skin.weights[v][size_t(k)] = float(weights[4 * v + size_t(k)]);
     }
   }
-  const std::vector<double> indices = read_accessor(model, primitive.indices, 1, file, "/meshes/0/primitives/0/indices");
+  const std::vector<double> indices = read_gltf_accessor(model, primitive.indices, 1, file, "/meshes/0/primitives/0/indices");
   if (indices.size() % 3 != 0) throw InputError(file, "/meshes/0/primitives/0/indices", "not a multiple of 3");
   mesh.triangles.resize(indices.size() / 3);
   for (size_t t = 0; t < mesh.triangles.size(); ++t)

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "skelseg/synth/rigged_toy.h"
+
 namespace skelseg {
 
 namespace {
@@ -131,7 +133,13 @@ RenderedView render_depth(const ToyModel& model, const Intrinsics& K,
           normal = V3::Zero();
           normal[axis] = sign;
         }
-        if (ray_meets(toy_c, toy_r2, d)) {
+        TriangleHit mesh_hit;
+        if (model.rigged && model.rigged->bvh.intersect(origin, d, 0.0, best, &mesh_hit)) {
+          best = mesh_hit.t;
+          what = mesh_hit.triangle;
+          normal = model.rigged->bvh.face_normal(mesh_hit.triangle);
+        }
+        if (!model.rigged && ray_meets(toy_c, toy_r2, d)) {
           for (size_t i = 0; i < model.primitives.size(); ++i) {
             if (!ray_meets(bounds[i].c, bounds[i].r2, d)) continue;
             if (intersect_primitive(model.primitives[i], origin, d, &t) && t < best) {
@@ -142,14 +150,17 @@ RenderedView render_depth(const ToyModel& model, const Intrinsics& K,
         }
         if (what == kHitNothing) continue;
         const V3 p = origin + best * d;
-        if (what >= 0) normal = primitive_normal(model.primitives[what], p);
+        if (what >= 0 && !model.rigged) normal = primitive_normal(model.primitives[what], p);
+        if (what >= 0 && model.rigged && normal.dot(d) > 0) normal = -normal;  // the face the ray sees
         const size_t idx = static_cast<size_t>(y) * K.width + x;
         v.depth[idx] = best * d_cam.z();
         v.hit[idx] = what;
         v.cos_incidence[idx] = static_cast<float>(std::abs(normal.dot(d)));
 
         V3 albedo;
-        if (what >= 0) {
+        if (what >= 0 && model.rigged) {
+          albedo = model.rigged->albedo_at(what, V3(1 - mesh_hit.u - mesh_hit.v, mesh_hit.u, mesh_hit.v));
+        } else if (what >= 0) {
           const int bone = model.primitives[what].bone;
           albedo = bone_albedo(bone) * stripe(bone, p);
         } else if (what == kHitSlabTop) {

@@ -20,7 +20,8 @@
 
 namespace skelseg {
 
-// Values of RenderedView::hit besides primitive indices (>= 0).
+// Values of RenderedView::hit besides primitive indices (>= 0; for a rigged character,
+// triangle indices).
 constexpr int kHitNothing = -1;
 constexpr int kHitSlabTop = -2;   // the slab's top face: the ground plane
 constexpr int kHitSlabSide = -3;  // the slab's sides or bottom

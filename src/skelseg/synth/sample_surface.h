@@ -5,6 +5,10 @@
 //      each with its primitive's bone label (index into tree.bones()). Points
 //      inside another primitive (hidden parts, contact overlaps) or inside the
 //      ground slab are left out, so the count is somewhat below `candidates`.
+//      A rigged character (ToyModel::rigged): points uniform by area on its triangles,
+//      labelled with the bone of their artist weights (RiggedToy::bone_at), kept where at
+//      least one of 26 directions (axes, face and corner diagonals) sees them from outside:
+//      a part hidden inside another part (artists' meshes interpenetrate) gives none.
 #pragma once
 
 #include <Eigen/Geometry>

@@ -21,7 +21,10 @@
 #include "skelseg/synth/depth_noise.h"
 #include "skelseg/synth/inject_artifact_depth.h"
 #include "skelseg/synth/paint_marker_board.h"
+#include "skelseg/synth/read_model_pose.h"
+#include "skelseg/synth/read_rigged_model.h"
 #include "skelseg/synth/render_depth.h"
+#include "skelseg/synth/rigged_toy.h"
 #include "skelseg/synth/ring_cameras.h"
 #include "skelseg/synth/sample_surface.h"
 #include "skelseg/synth/synth_random.h"
@@ -49,6 +52,14 @@ void check_range(const char* field, T value, T lo, T hi) {
 
 void check_options(const SynthOptions& o) {
   toy_skeleton(o.toy);  // names the option when the toy is unknown
+  if (o.model_file.empty() != o.pose_file.empty())
+    throw InputError("synth options", o.model_file.empty() ? "model" : "pose", "a model needs a pose file and a pose file a model");
+  if (!o.model_file.empty()) {
+    if (o.toy != SynthOptions().toy) throw InputError("synth options", "toy", "not with a model: the pose file names the template");
+    if (o.girth != 1.0) throw InputError("synth options", "girth", "not with a model: only procedural toys have a girth");
+    if (o.internal_artifacts != 0)
+      throw InputError("synth options", "internal_artifacts", "not with a model: artefacts are placed inside primitives");
+  }
   check_range("cameras", o.cameras, 24, 48);
   check_range("rings", o.rings, 2, 3);
   check_range("width", o.width, 32, 4096);
@@ -117,9 +128,21 @@ std::string frame_file(int i) {
 
 SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   check_options(o);
-  const ToyModel model = make_toy_model(o.toy, o.seed, o.girth);
+  ToyModel model;
+  std::string name = "synth_" + o.toy + "_s" + std::to_string(o.seed);
+  if (o.model_file.empty()) {
+    model = make_toy_model(o.toy, o.seed, o.girth);
+  } else {
+    const ModelPose pose = read_model_pose(o.pose_file);
+    auto rigged = std::make_shared<RiggedToy>(make_rigged_toy(read_rigged_model(o.model_file), pose));
+    model.kind = pose.skeleton_template;
+    model.tree = rigged->tree;
+    model.nodes = rigged->nodes;
+    model.node_radii = rigged->node_radii;
+    model.rigged = rigged;
+    name = pose.name;
+  }
   const Eigen::Isometry3d model_to_world = make_model_to_world(o.seed, o.tilt_deg);
-  const std::string name = "synth_" + o.toy + "_s" + std::to_string(o.seed);
 
   // Truth surface samples; they also give the toy's extent.
   const SurfaceSamples samples = sample_surface(model, o.surface_candidates, stream_key(o.seed, {0x53555246}));
@@ -238,12 +261,12 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   }
   json ann = {{"format", "skelseg-annotations/1"},
               {"ground", {{"clicks", gclicks}}},
-              {"skeleton", {{"template", o.toy}, {"nodes", nodes}}}};
+              {"skeleton", {{"template", model.kind}, {"nodes", nodes}}}};
   write_json(out_dir / "annotations.json", ann);
 
   // truth.json + truth_surface.bin
   Truth t;
-  t.toy = o.toy;
+  t.toy = model.rigged ? "model" : o.toy;
   t.seed = o.seed;
   t.scan_name = name;
   t.world_to_model = model_to_world.inverse();
@@ -255,6 +278,10 @@ SynthResult synth_scan(const SynthOptions& o, const fs::path& out_dir) {
   for (size_t b = 0; b < t.bones.size(); ++b) {
     t.bone_names.push_back(model.tree.bone_name(t.bones[b]));
     t.bone_colors.push_back(bone_albedo(static_cast<int>(b)));
+  }
+  if (model.rigged) {
+    t.rig_model = fs::path(o.model_file).filename().string();
+    t.rig_pose = name;
   }
   for (size_t i = 0; i < samples.points.size(); ++i) {
     t.surface_points.push_back((model_to_world * samples.points[i]).cast<float>());

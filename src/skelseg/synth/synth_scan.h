@@ -4,7 +4,8 @@
 // Out: out_dir/scan.json (skelseg-scan/1), depth/NNNNNN.png (16-bit mm),
 //      color/NNNNNN.png (8-bit RGB), annotations.json (skelseg-annotations/1:
 //      ground clicks and every node clicked in two frames, with radii),
-//      truth.json + truth_surface.bin (skelseg-truth/1, see truth.h), and with a board
+//      truth.json + truth_surface.bin (skelseg-truth/1, see truth.h; for a rigged
+//      character also truth_mesh.bin, the posed mesh and its artist weights), and with a board
 //      board.json (skelseg-board/1).
 // Everything is a pure function of the options: the same options give
 // byte-identical files whatever the thread count. Bad options are InputErrors
@@ -53,6 +54,12 @@ struct SynthOptions {
   // is ignored: synth_scan writes board.json beside scan.json with the board_to_world of
   // this scan's world. Unset leaves every file exactly as without the option.
   std::optional<MarkerBoard> board;
+  // An artist's rigged character instead of a procedural toy (synth/rigged_toy.h): the
+  // .glb and the pose file (skelseg-pose/1, synth/read_model_pose.h) that poses it, maps its
+  // joints onto a template and names the scan. Both or neither; with them `toy`, `girth`
+  // and `internal_artifacts` must keep their defaults (they describe procedural toys).
+  std::string model_file;
+  std::string pose_file;
 };
 
 struct SynthResult {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "skelseg/core/error.h"
+#include "skelseg/synth/rigged_toy.h"
 #include "skelseg/synth/synth_random.h"
 
 namespace skelseg {
@@ -237,6 +238,12 @@ ToyModel make_toy_model(const std::string& kind, uint64_t seed, double girth) {
 }
 
 double toy_sdf(const ToyModel& model, const Eigen::Vector3d& x, int* nearest) {
+  if (model.rigged) {
+    if (nearest) *nearest = -1;
+    const ClosestPoint c = model.rigged->bvh.closest_point(x);
+    if (c.triangle < 0) return std::numeric_limits<double>::infinity();
+    return (x - c.point).dot(model.rigged->bvh.face_normal(c.triangle)) < 0 ? -c.distance : c.distance;
+  }
   double best = std::numeric_limits<double>::infinity();
   int best_i = -1;
   for (size_t i = 0; i < model.primitives.size(); ++i) {

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@
 
 namespace skelseg {
 
+struct RiggedToy;  // synth/rigged_toy.h
+
 constexpr double kContactOverlap = 0.0015;  // m, depth of the arm/belly and leg/leg overlaps
 
 struct ToyModel {
@@ -29,7 +32,10 @@ struct ToyModel {
   SkeletonTree tree;                   // the template, FORMATS.md section 2
   std::vector<Eigen::Vector3d> nodes;  // joint centres, model frame (m), parallel to tree.names
   std::vector<double> node_radii;      // node sphere radii (m), from the primitives there
-  std::vector<Primitive> primitives;   // the toy is their union
+  std::vector<Primitive> primitives;   // the toy is their union (none for a rigged character)
+  // An artist's posed character instead of primitives (`skelseg synth --model`); then kind
+  // is "model" and tree, nodes and node_radii are the rigged toy's.
+  std::shared_ptr<const RiggedToy> rigged;
   // The ground slab: an axis-aligned box in the model frame whose top face is y = 0.
   Eigen::Vector3d slab_min = Eigen::Vector3d(-0.2, -0.02, -0.2);
   Eigen::Vector3d slab_max = Eigen::Vector3d(0.2, 0.0, 0.2);
@@ -47,7 +53,9 @@ ToyModel make_toy_model(const std::string& kind, uint64_t seed, double girth = 1
 
 // Signed distance (m) to the toy (union of primitives, slab excluded), model frame.
 // Exact outside the toy; inside, never deeper than the truth. `nearest` receives
-// the index of the primitive with the smallest distance.
+// the index of the primitive with the smallest distance. For a rigged character: the
+// distance to its nearest triangle, negative behind that triangle's face (artist meshes
+// need not be closed, so this is a sign by the nearest face); `nearest` receives -1.
 double toy_sdf(const ToyModel& model, const Eigen::Vector3d& x_model, int* nearest = nullptr);
 
 // Exact signed distance (m) to the ground slab box, model frame.

@@ -6,6 +6,7 @@
 
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_reader.h"
+#include "skelseg/synth/rigged_toy.h"
 
 namespace skelseg {
 
@@ -42,6 +43,7 @@ float bits_float(uint32_t u) {
 }
 
 constexpr const char* kSideFile = "truth_surface.bin";
+constexpr const char* kMeshFile = "truth_mesh.bin";
 
 }  // namespace
 
@@ -53,7 +55,19 @@ double Truth::distance_to_slab(const Eigen::Vector3d& p_world) const {
   return slab_sdf(model, world_to_model * p_world);
 }
 
+std::vector<float> Truth::weights_at(const Eigen::Vector3d& p_world, double* distance) const {
+  if (!model.rigged) throw InternalError("Truth::weights_at: the truth of a procedural toy has no weights");
+  const ClosestPoint c = model.rigged->bvh.closest_point(world_to_model * p_world);
+  if (distance) *distance = c.distance;
+  return model.rigged->weights_at(c.triangle, c.barycentric);
+}
+
 int Truth::label_at(const Eigen::Vector3d& p_world) const {
+  if (model.rigged) {
+    const Eigen::Vector3d p = world_to_model * p_world;
+    const ClosestPoint c = model.rigged->bvh.closest_point(p);
+    return model.rigged->bone_at(p, model.rigged->weights_at(c.triangle, c.barycentric));
+  }
   int nearest = -1;
   toy_sdf(model, world_to_model * p_world, &nearest);
   return nearest < 0 ? -1 : model.primitives[nearest].bone;
@@ -94,6 +108,32 @@ void write_truth(const Truth& t, const std::filesystem::path& truth_json) {
   }
   j["primitives"] = prims;
   j["slab_model"] = {{"min", vec(t.model.slab_min)}, {"max", vec(t.model.slab_max)}};
+  if (t.model.rigged) {
+    const RiggedToy& toy = *t.model.rigged;
+    json contacts = json::array();
+    for (const auto& [a, b] : toy.natural_contacts)
+      contacts.push_back({t.model.tree.names[size_t(a)], t.model.tree.names[size_t(b)]});
+    j["rig"] = {{"model", t.rig_model},
+                {"pose", t.rig_pose},
+                {"natural_contacts", contacts},
+                {"mesh",
+                 {{"file", kMeshFile},
+                  {"vertices", toy.positions.size()},
+                  {"triangles", toy.triangles.size()},
+                  {"nodes", toy.node_count()},
+                  {"record", "little-endian: vertices x float32 x, y, z (model frame, m); triangles x int32 a, b, c; "
+                             "vertices x nodes float32 node weights"}}}};
+    std::string mesh;
+    for (const auto& p : toy.positions)
+      for (int k = 0; k < 3; ++k) put_u32(mesh, float_bits(float(p[k])));
+    for (const auto& tri : toy.triangles)
+      for (int k = 0; k < 3; ++k) put_u32(mesh, static_cast<uint32_t>(tri[size_t(k)]));
+    for (float w : toy.node_weights) put_u32(mesh, float_bits(w));
+    const auto mesh_path = truth_json.parent_path() / kMeshFile;
+    std::ofstream mout(mesh_path, std::ios::binary);
+    mout.write(mesh.data(), static_cast<std::streamsize>(mesh.size()));
+    if (!mout) throw InternalError("cannot write " + mesh_path.string());
+  }
   j["surface_samples"] = {{"file", kSideFile},
                           {"count", t.surface_points.size()},
                           {"record", "little-endian float32 x, y, z (world, m), int32 bone label"}};
@@ -159,6 +199,52 @@ Truth read_truth(const std::filesystem::path& truth_json) {
   }
   t.model.slab_min = root["slab_model"]["min"].vec3();
   t.model.slab_max = root["slab_model"]["max"].vec3();
+  if (t.toy == "model") {
+    if (prims.size() != 0) prims.fail("a rigged character's truth has no primitives");
+    const JsonRef rig = root["rig"];
+    t.rig_model = rig["model"].string();
+    t.rig_pose = rig["pose"].string();
+    auto toy = std::make_shared<RiggedToy>();
+    toy->tree = t.model.tree;
+    toy->bones = t.bones;
+    toy->nodes = t.model.nodes;
+    toy->node_radii = t.model.node_radii;
+    const JsonRef contacts = rig["natural_contacts"];
+    for (size_t i = 0; i < contacts.size(); ++i) {
+      const int a = t.model.tree.index_of(contacts[i][0].string()), b = t.model.tree.index_of(contacts[i][1].string());
+      if (a < 0 || b < 0) contacts[i].fail("expected two node names of the template");
+      toy->natural_contacts.emplace_back(a, b);
+    }
+    const JsonRef mesh = rig["mesh"];
+    const size_t nv = size_t(mesh["vertices"].integer_in(1, 1 << 26)), nt = size_t(mesh["triangles"].integer_in(1, 1 << 26));
+    const size_t nn = size_t(mesh["nodes"].integer_in(t.model.tree.size(), t.model.tree.size()));
+    const auto mesh_path = truth_json.parent_path() / mesh["file"].string();
+    std::ifstream min(mesh_path, std::ios::binary);
+    if (!min) throw InputError(mesh_path.string(), "", "file cannot be read");
+    const std::string bytes((std::istreambuf_iterator<char>(min)), std::istreambuf_iterator<char>());
+    const size_t want = 4 * (3 * nv + 3 * nt + nv * nn);
+    if (bytes.size() != want)
+      throw InputError(mesh_path.string(), "", "expected " + std::to_string(want) + " bytes (rig/mesh's counts), got " +
+                                                   std::to_string(bytes.size()));
+    const char* p = bytes.data();
+    for (size_t v = 0; v < nv; ++v, p += 12)
+      toy->positions.emplace_back(bits_float(get_u32(p)), bits_float(get_u32(p + 4)), bits_float(get_u32(p + 8)));
+    for (size_t i = 0; i < nt; ++i, p += 12) {
+      std::array<int32_t, 3> tri{};
+      for (int k = 0; k < 3; ++k) {
+        tri[size_t(k)] = static_cast<int32_t>(get_u32(p + 4 * k));
+        if (tri[size_t(k)] < 0 || size_t(tri[size_t(k)]) >= nv)
+          throw InputError(mesh_path.string(), "triangle " + std::to_string(i), "vertex index out of range");
+      }
+      toy->triangles.push_back(tri);
+    }
+    for (size_t i = 0; i < nv * nn; ++i, p += 4) toy->node_weights.push_back(bits_float(get_u32(p)));
+    toy->base_color.assign(nv, Eigen::Vector3d::Constant(0.8));
+    toy->texture.assign(nv, -1);
+    toy->uv.assign(nv, Eigen::Vector2d::Zero());
+    toy->bvh = TriangleBvh(toy->positions, toy->triangles);
+    t.model.rigged = toy;
+  }
 
   const JsonRef samples = root["surface_samples"];
   const auto bin_path = truth_json.parent_path() / samples["file"].string();

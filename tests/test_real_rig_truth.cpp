@@ -1,0 +1,198 @@
+// skelseg's rig on scans of real artist-rigged characters (issue 23), judged by the
+// artists' own skin weights: `skelseg synth --model --pose` poses each model of
+// tests/data/rig_cases/cases.json into a contact pose, scans it, and keeps the posed mesh
+// and its weights summed onto the template's nodes as truth (synth/rigged_toy.h). The
+// built-in pipeline runs in process on each scan and its rig is scored by
+// synth/score_rig_against_truth.h: dominant-joint accuracy, gross errors, weight L1,
+// cross-part triangles, closed parts. The scores are printed per case (the README and
+// bench/README.md carry them beside Blender's bone heat, from `bash bench/run.sh rig`).
+//
+// Also here: the judge judged. The artist's own mesh scored against its truth is perfect;
+// a rig that hands every vertex to the root scores as it must; the scan is the posed mesh
+// (depth against the truth surface); the clicked nodes lie inside the limbs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <map>
+
+#include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/io/read_scan.h"
+#include "skelseg/io/load_frame.h"
+#include "skelseg/skin/register_skin_stages.h"
+#include "skelseg/synth/read_model_pose.h"
+#include "skelseg/synth/rigged_toy.h"
+#include "skelseg/synth/score_rig_against_truth.h"
+#include "skelseg/synth/synth_scan.h"
+#include "skelseg/synth/truth.h"
+#include "support/rig_cases.h"
+#include "support/synth_pipeline.h"
+#include "support/testing.h"
+
+namespace {
+
+using namespace skelseg;
+using skelseg::testing::RigCase;
+using skelseg::testing::ScratchDir;
+namespace fs = std::filesystem;
+
+// The truth mesh itself (world frame) with its own weights.
+RigScores score_truth_mesh(const Truth& t, std::vector<NodeWeights>* weights_out = nullptr) {
+  const RiggedToy& toy = *t.model.rigged;
+  const Eigen::Isometry3d model_to_world = t.world_to_model.inverse();
+  std::vector<Eigen::Vector3d> world;
+  std::vector<NodeWeights> weights;
+  for (size_t v = 0; v < toy.positions.size(); ++v) {
+    world.push_back(model_to_world * toy.positions[v]);
+    NodeWeights w;
+    for (int k = 0; k < toy.node_count(); ++k)
+      if (toy.node_weights[v * size_t(toy.node_count()) + size_t(k)] > 0)
+        w.emplace_back(k, toy.node_weights[v * size_t(toy.node_count()) + size_t(k)]);
+    weights.push_back(w);
+  }
+  if (weights_out) *weights_out = weights;
+  return score_rig_against_truth(t, world, toy.triangles, weights);
+}
+
+TEST(RealRigTruth, TheArtistsOwnMeshScoresPerfectlyAndARootOnlyRigDoesNot) {
+  for (const RigCase& c : skelseg::testing::rig_cases()) {
+    ScratchDir dir("rig-self-" + c.name);
+    const SynthResult s = synth_scan(c.options, dir / "scan");
+    const Truth t = read_truth(s.truth);
+    ASSERT_TRUE(t.is_rigged()) << c.name;
+    EXPECT_EQ(t.toy, "model");
+    std::vector<NodeWeights> weights;
+    const RigScores self = score_truth_mesh(t, &weights);
+    EXPECT_EQ(self.far, 0) << c.name;
+    EXPECT_GT(self.dominant_accuracy, 0.995) << c.name;  // ties at exact corners aside
+    EXPECT_EQ(self.gross_errors, 0.0) << c.name;
+    EXPECT_LT(self.weight_l1, 1e-4) << c.name;
+    EXPECT_EQ(self.cross_part_triangles, 0) << c.name;
+    // Every vertex's weight on the root: right only where the artist put the root first.
+    for (auto& w : weights) w = {{t.model.tree.root(), 1.0f}};
+    const Eigen::Isometry3d m2w = t.world_to_model.inverse();
+    std::vector<Eigen::Vector3d> world;
+    for (const auto& p : t.model.rigged->positions) world.push_back(m2w * p);
+    const RigScores all_root = score_rig_against_truth(t, world, t.model.rigged->triangles, weights);
+    EXPECT_LT(all_root.dominant_accuracy, 0.6) << c.name;
+    EXPECT_GT(all_root.gross_errors, 0.2) << c.name;  // the limbs' ends are far from the root
+    EXPECT_GT(all_root.weight_l1, 0.8) << c.name;
+    std::printf("%s: %lld truth vertices; a root-only rig: dominant %.3f, gross %.3f, L1 %.3f\n", c.name.c_str(),
+                (long long)self.vertices, all_root.dominant_accuracy, all_root.gross_errors, all_root.weight_l1);
+  }
+}
+
+TEST(RealRigTruth, TheScanIsThePosedMeshAndTheNodesLieInsideTheLimbs) {
+  const RigCase c = skelseg::testing::rig_cases().front();
+  ScratchDir dir("rig-scan-" + c.name);
+  SynthOptions o = c.options;
+  o.noise = false;
+  const SynthResult s = synth_scan(o, dir / "scan");
+  const Truth t = read_truth(s.truth);
+  const Scan scan = read_scan(s.scan_dir);
+  // Depth: every pixel that shows the character back-projects onto the truth surface.
+  int64_t toy_pixels = 0, off = 0;
+  const Intrinsics& K = scan.depth_intrinsics;
+  for (size_t f = 0; f < scan.frames.size(); f += 6) {
+    const cv::Mat depth = load_depth(scan, f);
+    for (int y = 0; y < depth.rows; y += 2)
+      for (int x = 0; x < depth.cols; x += 2) {
+        const double z = depth.at<uint16_t>(y, x) / scan.depth_scale;
+        if (!(z > 0)) continue;
+        const Eigen::Vector3d p_cam((x - K.cx) / K.fx * z, (y - K.cy) / K.fy * z, z);
+        const Eigen::Vector3d p = scan.frames[f].camera_to_world * p_cam;
+        if (std::abs(t.distance_to_slab(p)) < 0.003) continue;  // the ground
+        ++toy_pixels;
+        off += std::abs(t.distance_to_surface(p)) > 0.0015;  // 1 mm quantisation, grazing rays
+      }
+  }
+  EXPECT_GT(toy_pixels, 2000);
+  EXPECT_LT(double(off) / double(toy_pixels), 0.01) << off << " of " << toy_pixels;
+  // Nodes: inside the character (or within a millimetre of it), radius positive and below
+  // the character's size.
+  for (int n = 0; n < t.model.tree.size(); ++n) {
+    const double d = t.distance_to_surface(t.nodes_world[size_t(n)]);
+    EXPECT_LT(d, 0.001) << t.model.tree.names[size_t(n)];
+    EXPECT_GT(t.model.node_radii[size_t(n)], 0.0008) << t.model.tree.names[size_t(n)];
+    EXPECT_LT(t.model.node_radii[size_t(n)], 0.05) << t.model.tree.names[size_t(n)];
+  }
+}
+
+TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
+  ScratchDir dir("rig-bad");
+  const RigCase c = skelseg::testing::rig_cases().front();
+  const nlohmann::json good = read_json_file(c.options.pose_file);
+  auto error_for = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json doc = good;
+    edit(doc);
+    const fs::path pose = dir / "pose.json";
+    skelseg::testing::write_text(pose, doc.dump());
+    fs::copy_file(fs::path(c.options.pose_file).parent_path() / good["skeleton"].get<std::string>(),
+                  dir / good["skeleton"].get<std::string>(), fs::copy_options::overwrite_existing);
+    SynthOptions o = c.options;
+    o.pose_file = pose.string();
+    return skelseg::testing::error_of([&] { synth_scan(o, dir / "out"); });
+  };
+  EXPECT_NE(error_for([](nlohmann::json& d) { d["rotations"][0]["joint"] = "no_such_joint"; }).find("pose.json:/rotations/0/joint"),
+            std::string::npos);
+  EXPECT_NE(error_for([](nlohmann::json& d) { d["size_m"] = 2.0; }).find("pose.json:/size_m"), std::string::npos);
+  EXPECT_NE(error_for([](nlohmann::json& d) { d["format"] = "x"; }).find("pose.json:/format"), std::string::npos);
+  EXPECT_NE(error_for([](nlohmann::json& d) { d["rotations"][0]["axes"] = 1; }).find("pose.json:/rotations/0"),
+            std::string::npos);
+  // Through the command line: exit code 2 and the field named.
+  const auto r = skelseg::testing::run_skelseg({"synth", "--model", c.options.model_file, "--pose",
+                                                (dir / "missing.json").string(), "--out", (dir / "cli").string()});
+  EXPECT_NE(r.exit_code, 0);
+  const auto r2 = skelseg::testing::run_skelseg({"synth", "--model", c.options.pose_file, "--pose",
+                                                 c.options.pose_file, "--out", (dir / "cli2").string()});
+  EXPECT_EQ(r2.exit_code, 2) << r2.output;
+}
+
+// The pipeline's rig on every case, scored.
+TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
+  std::printf("%-28s %8s %9s %7s %7s %10s %8s\n", "case", "vertices", "dominant", "gross", "L1", "cross-tri", "closed");
+  for (const RigCase& c : skelseg::testing::rig_cases()) {
+    ScratchDir dir("rig-run-" + c.name);
+    const SynthResult s = synth_scan(c.options, dir / "scan");
+    const skelseg::testing::SynthPipelineRun pipeline = skelseg::testing::run_builtin_pipeline(s);
+    const Rig rig = value_of<Rig>(*pipeline.result.outputs.at("skin"));
+    const Eigen::Isometry3d world_to_model = value_of<ModelFrame>(*pipeline.result.outputs.at("frame")).world_to_model;
+    const Truth t = read_truth(s.truth);
+    std::vector<int> node_of_joint;
+    for (const RigJoint& j : rig.joints) {
+      node_of_joint.push_back(t.model.tree.index_of(j.name));
+      ASSERT_GE(node_of_joint.back(), 0) << j.name;
+    }
+    std::vector<Eigen::Vector3d> world;
+    std::vector<NodeWeights> weights;
+    const Eigen::Isometry3d model_to_world = world_to_model.inverse();
+    for (size_t v = 0; v < rig.mesh.positions.size(); ++v) {
+      world.push_back(model_to_world * rig.mesh.positions[v].cast<double>());
+      NodeWeights w;
+      for (int k = 0; k < kMaxSkinInfluences; ++k)
+        if (rig.skin.weights[v][size_t(k)] > 0) w.emplace_back(node_of_joint[rig.skin.joints[v][size_t(k)]], rig.skin.weights[v][size_t(k)]);
+      weights.push_back(w);
+    }
+    const RigScores r = score_rig_against_truth(t, world, rig.mesh.triangles, weights);
+    std::printf("%-28s %8lld %9.3f %7.3f %7.3f %10lld %5d/%d   (%lld off the surface by 5 mm+)\n", c.name.c_str(),
+                (long long)r.vertices, r.dominant_accuracy, r.gross_errors, r.weight_l1, (long long)r.cross_part_triangles,
+                r.closed_parts, r.parts, (long long)r.off_surface);
+    if (std::getenv("SKELSEG_GROSS")) {  // diagnosis: the commonest gross errors
+      std::vector<std::pair<int64_t, std::pair<int, int>>> worst;
+      for (const auto& [nodes, count] : r.gross_by_nodes) worst.push_back({count, nodes});
+      std::sort(worst.rbegin(), worst.rend());
+      for (size_t k = 0; k < std::min<size_t>(6, worst.size()); ++k)
+        std::printf("    gross: %6lld vertices on %s, the artist's %s\n", (long long)worst[k].first,
+                    t.model.tree.names[size_t(worst[k].second.first)].c_str(),
+                    t.model.tree.names[size_t(worst[k].second.second)].c_str());
+    }
+    EXPECT_EQ(r.far, 0) << c.name;  // the mesh is the character's surface
+    // Off the surface by 5 mm or more: the undersides the cameras above the ground never
+    // see (a quadruped's belly, filled down towards the ground), nowhere else.
+    EXPECT_LT(double(r.off_surface) / double(r.vertices), 0.1) << c.name;
+  }
+}
+
+}  // namespace
