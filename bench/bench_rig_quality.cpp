@@ -5,10 +5,13 @@
 // --pose` scans the posed character (in process), the built-in pipeline runs on the scan,
 // and its rig is scored (synth/score_rig_against_truth.h). The peer runs on what it can
 // be given:
-//   - "blender_fused": the fused surface of the same scan (the cleaned solid meshed with
-//     no cuts), loose pieces dropped (its largest connected part kept), scaled 10x (bone
-//     heat fails at toy size in metres): Blender's best setting;
-//   - "blender_skelseg_mesh": skelseg's own separated mesh, scaled 10x.
+//   - "blender_fused_x100": the fused surface of the same scan (the cleaned solid meshed
+//     with no cuts), loose pieces dropped (its largest connected part kept), scaled 100x:
+//     Blender's best setting (bone heat gives a triangle whose cross product is below
+//     FLT_EPSILON no weight, and fails on every bone with "failed to find solution" when
+//     such triangles cut a region off: at 10x our meshes keep 46-116 of them, at 100x none);
+//   - "blender_fused_x10": the same at 10x, the scale first tried (issue 23);
+//   - "blender_skelseg_mesh_x100": skelseg's own separated mesh, scaled 100x.
 // Blender runs as `blender -b --factory-startup --python bench/blender_bone_heat.py` on the
 // skeleton the pipeline found (the same nodes skelseg's rig uses); its failures ("failed
 // to find solution", bones without weights) are recorded in the JSON line, and vertices
@@ -73,7 +76,7 @@ json score_json(const RigScores& s) {
 
 // Runs Blender's bone heat on a model-frame mesh; returns the peer's JSON (with its scores
 // under "scores") or a JSON holding "error".
-json run_blender(const std::string& blender, const fs::path& dir, const std::string& tag, const Truth& truth,
+json run_blender(const std::string& blender, const fs::path& dir, const std::string& tag, int scale, const Truth& truth,
                  const Eigen::Isometry3d& world_to_model, const std::vector<Eigen::Vector3f>& positions,
                  const std::vector<std::array<int32_t, 3>>& triangles, const Rig& rig) {
   const fs::path ply = dir / (tag + ".ply"), skeleton = dir / (tag + ".skeleton.json"), out = dir / (tag + ".weights.json");
@@ -85,7 +88,7 @@ json run_blender(const std::string& blender, const fs::path& dir, const std::str
                      {"position", {j.position.x(), j.position.y(), j.position.z()}}});
   std::ofstream(skeleton) << json{{"nodes", nodes}}.dump();
   const std::string cmd = blender + " -b --factory-startup --python " SKELSEG_SOURCE_DIR "/bench/blender_bone_heat.py -- --mesh '" +
-                          ply.string() + "' --skeleton '" + skeleton.string() + "' --out '" + out.string() + "' --scale 10 > '" +
+                          ply.string() + "' --skeleton '" + skeleton.string() + "' --out '" + out.string() + "' --scale " + std::to_string(scale) + " > '" +
                           (dir / (tag + ".blender.log")).string() + "' 2>&1";
   if (std::system(cmd.c_str()) != 0) return {{"error", "blender failed: see " + (dir / (tag + ".blender.log")).string()}};
   json peer = read_json_file(out);
@@ -118,7 +121,7 @@ int main(int argc, char** argv) {
   const fs::path cases_file = argv[1], models = argv[2], work = argv[3];
   const std::string blender = argc > 4 ? argv[4] : "blender";
   const json doc = read_json_file(cases_file);
-  std::printf("%-28s %-22s %9s %7s %7s %9s %8s\n", "case", "method", "dominant", "gross", "L1", "cross-tri", "closed");
+  std::printf("%-28s %-26s %9s %7s %7s %9s %8s\n", "case", "method", "dominant", "gross", "L1", "cross-tri", "closed");
   for (const auto& c : doc["cases"]) {
     const std::string name = c["name"];
     const fs::path dir = work / name;
@@ -173,19 +176,22 @@ int main(int argc, char** argv) {
     std::vector<std::array<int32_t, 3>> kept_triangles;
     for (const auto& t : fused.triangles)
       if (remap[size_t(t[0])] >= 0) kept_triangles.push_back({remap[size_t(t[0])], remap[size_t(t[1])], remap[size_t(t[2])]});
-    rows.emplace_back("blender_fused", run_blender(blender, dir, "fused", truth, world_to_model, kept, kept_triangles, rig));
-    rows.emplace_back("blender_skelseg_mesh",
-                      run_blender(blender, dir, "skelseg_mesh", truth, world_to_model, rig.mesh.positions, rig.mesh.triangles, rig));
+    rows.emplace_back("blender_fused_x100",
+                      run_blender(blender, dir, "fused_x100", 100, truth, world_to_model, kept, kept_triangles, rig));
+    rows.emplace_back("blender_fused_x10",
+                      run_blender(blender, dir, "fused_x10", 10, truth, world_to_model, kept, kept_triangles, rig));
+    rows.emplace_back("blender_skelseg_mesh_x100", run_blender(blender, dir, "skelseg_mesh_x100", 100, truth, world_to_model,
+                                                               rig.mesh.positions, rig.mesh.triangles, rig));
     for (auto& [method, row] : rows) {
       row["case"] = name;
       row["method"] = method;
       std::fprintf(stderr, "%s\n", row.dump().c_str());
       if (!row.contains("scores")) {
-        std::printf("%-28s %-22s %s\n", name.c_str(), method.c_str(), row.value("error", std::string("?")).c_str());
+        std::printf("%-28s %-26s %s\n", name.c_str(), method.c_str(), row.value("error", std::string("?")).c_str());
         continue;
       }
       const json& sc = row["scores"];
-      std::printf("%-28s %-22s %9.3f %7.3f %7.3f %9lld %5d/%d%s\n", name.c_str(), method.c_str(),
+      std::printf("%-28s %-26s %9.3f %7.3f %7.3f %9lld %5d/%d%s\n", name.c_str(), method.c_str(),
                   sc["dominant_accuracy"].get<double>(), sc["gross_errors"].get<double>(), sc["weight_l1"].get<double>(),
                   (long long)sc["cross_part_triangles"].get<int64_t>(), sc["closed_parts"].get<int>(), sc["parts"].get<int>(),
                   row.value("failed_bones_warning", false) ? "  (Blender: failed to find solution)" : "");

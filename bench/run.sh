@@ -102,7 +102,7 @@ PY
     rig)
       # Rig quality on real artist rigs (issue 23 item 2): every case of
       # tests/data/rig_cases/cases.json scanned, rigged by skelseg and by Blender's bone heat
-      # (on the fused surface, largest piece, x10: its best setting; and on skelseg's own
+      # (on the fused surface, largest piece, x100: its best setting; x10; and on skelseg's own
       # mesh), all scored against the artist's weights by the same code. Not timed.
       "$build/bench_rig_quality" tests/data/rig_cases/cases.json "$(cd .. && pwd)/shared/external/models" "$work/rig" \
         2> "$work/rig.jsonl"

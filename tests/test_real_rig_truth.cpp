@@ -38,22 +38,37 @@ using skelseg::testing::RigCase;
 using skelseg::testing::ScratchDir;
 namespace fs = std::filesystem;
 
-// The truth mesh itself (world frame) with its own weights.
-RigScores score_truth_mesh(const Truth& t, std::vector<NodeWeights>* weights_out = nullptr) {
+// The truth's outer surface (world frame; the triangles seen from outside and their
+// corners) with its own weights.
+struct TruthSurface {
+  std::vector<Eigen::Vector3d> world;
+  std::vector<std::array<int32_t, 3>> triangles;
+  std::vector<NodeWeights> weights;
+};
+TruthSurface truth_surface(const Truth& t) {
   const RiggedToy& toy = *t.model.rigged;
   const Eigen::Isometry3d model_to_world = t.world_to_model.inverse();
-  std::vector<Eigen::Vector3d> world;
-  std::vector<NodeWeights> weights;
-  for (size_t v = 0; v < toy.positions.size(); ++v) {
-    world.push_back(model_to_world * toy.positions[v]);
-    NodeWeights w;
-    for (int k = 0; k < toy.node_count(); ++k)
-      if (toy.node_weights[v * size_t(toy.node_count()) + size_t(k)] > 0)
-        w.emplace_back(k, toy.node_weights[v * size_t(toy.node_count()) + size_t(k)]);
-    weights.push_back(w);
+  TruthSurface s;
+  std::vector<int32_t> remap(toy.positions.size(), -1);
+  for (size_t i = 0; i < toy.triangles.size(); ++i) {
+    if (!toy.outer[i]) continue;
+    std::array<int32_t, 3> tri{};
+    for (int c = 0; c < 3; ++c) {
+      const int32_t v = toy.triangles[i][size_t(c)];
+      if (remap[size_t(v)] < 0) {
+        remap[size_t(v)] = int32_t(s.world.size());
+        s.world.push_back(model_to_world * toy.positions[size_t(v)]);
+        NodeWeights w;
+        for (int k = 0; k < toy.node_count(); ++k)
+          if (toy.node_weights[size_t(v) * size_t(toy.node_count()) + size_t(k)] > 0)
+            w.emplace_back(k, toy.node_weights[size_t(v) * size_t(toy.node_count()) + size_t(k)]);
+        s.weights.push_back(w);
+      }
+      tri[size_t(c)] = remap[size_t(v)];
+    }
+    s.triangles.push_back(tri);
   }
-  if (weights_out) *weights_out = weights;
-  return score_rig_against_truth(t, world, toy.triangles, weights);
+  return s;
 }
 
 TEST(RealRigTruth, TheArtistsOwnMeshScoresPerfectlyAndARootOnlyRigDoesNot) {
@@ -63,23 +78,20 @@ TEST(RealRigTruth, TheArtistsOwnMeshScoresPerfectlyAndARootOnlyRigDoesNot) {
     const Truth t = read_truth(s.truth);
     ASSERT_TRUE(t.is_rigged()) << c.name;
     EXPECT_EQ(t.toy, "model");
-    std::vector<NodeWeights> weights;
-    const RigScores self = score_truth_mesh(t, &weights);
+    TruthSurface surface = truth_surface(t);
+    const RigScores self = score_rig_against_truth(t, surface.world, surface.triangles, surface.weights);
     EXPECT_EQ(self.far, 0) << c.name;
     EXPECT_GT(self.dominant_accuracy, 0.995) << c.name;  // ties at exact corners aside
     EXPECT_EQ(self.gross_errors, 0.0) << c.name;
     EXPECT_LT(self.weight_l1, 1e-4) << c.name;
     EXPECT_EQ(self.cross_part_triangles, 0) << c.name;
     // Every vertex's weight on the root: right only where the artist put the root first.
-    for (auto& w : weights) w = {{t.model.tree.root(), 1.0f}};
-    const Eigen::Isometry3d m2w = t.world_to_model.inverse();
-    std::vector<Eigen::Vector3d> world;
-    for (const auto& p : t.model.rigged->positions) world.push_back(m2w * p);
-    const RigScores all_root = score_rig_against_truth(t, world, t.model.rigged->triangles, weights);
+    for (auto& w : surface.weights) w = {{t.model.tree.root(), 1.0f}};
+    const RigScores all_root = score_rig_against_truth(t, surface.world, surface.triangles, surface.weights);
     EXPECT_LT(all_root.dominant_accuracy, 0.6) << c.name;
     EXPECT_GT(all_root.gross_errors, 0.2) << c.name;  // the limbs' ends are far from the root
     EXPECT_GT(all_root.weight_l1, 0.8) << c.name;
-    std::printf("%s: %lld truth vertices; a root-only rig: dominant %.3f, gross %.3f, L1 %.3f\n", c.name.c_str(),
+    std::printf("%s: %lld outer truth vertices; a root-only rig: dominant %.3f, gross %.3f, L1 %.3f\n", c.name.c_str(),
                 (long long)self.vertices, all_root.dominant_accuracy, all_root.gross_errors, all_root.weight_l1);
   }
 }

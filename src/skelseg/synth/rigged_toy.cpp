@@ -6,6 +6,8 @@
 #include <unordered_set>
 
 #include <Eigen/Geometry>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "skelseg/core/error.h"
 #include "skelseg/synth/synth_random.h"
@@ -33,6 +35,20 @@ int64_t cell_key(const V3& p, double cell) {
 }
 
 }  // namespace
+
+ClosestPoint RiggedToy::closest_outer_point(const Eigen::Vector3d& p) const {
+  ClosestPoint c = outer_bvh.closest_point(p);
+  if (c.triangle >= 0) c.triangle = outer_triangles[size_t(c.triangle)];
+  return c;
+}
+
+void RiggedToy::index_outer_surface() {
+  outer_triangles.clear();
+  std::vector<std::array<int32_t, 3>> kept;
+  for (size_t t = 0; t < triangles.size(); ++t)
+    if (outer[t]) outer_triangles.push_back(int32_t(t)), kept.push_back(triangles[t]);
+  outer_bvh = TriangleBvh(positions, kept);
+}
 
 std::vector<float> RiggedToy::weights_at(int t, const Eigen::Vector3d& b) const {
   const int n = node_count();
@@ -160,6 +176,33 @@ RiggedToy make_rigged_toy(const RiggedModel& model, const ModelPose& pose) {
   toy.uv = model.uv;
   toy.textures = std::make_shared<const std::vector<RiggedTexture>>(model.textures);
   toy.bvh = TriangleBvh(toy.positions, toy.triangles);
+
+  // The outer surface: triangles some point of which is seen from outside.
+  {
+    std::vector<V3> directions;
+    for (int z = -1; z <= 1; ++z)
+      for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x)
+          if (x || y || z) directions.push_back(V3(x, y, z).normalized());
+    toy.outer.assign(toy.triangles.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, toy.triangles.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t t = r.begin(); t < r.end(); ++t) {
+        const auto& tri = toy.triangles[t];
+        const V3 a = toy.positions[size_t(tri[0])], b = toy.positions[size_t(tri[1])], c = toy.positions[size_t(tri[2])];
+        const V3 n = toy.bvh.face_normal(int(t));
+        for (const V3& w : {V3(1.0 / 3, 1.0 / 3, 1.0 / 3), V3(0.6, 0.2, 0.2), V3(0.2, 0.6, 0.2), V3(0.2, 0.2, 0.6)}) {
+          const V3 p = w[0] * a + w[1] * b + w[2] * c;
+          for (const V3& d : directions)
+            if (!toy.bvh.intersect(p + 1e-6 * (n.dot(d) >= 0 ? n : V3(-n)), d, 0.0, 1.0, nullptr)) {
+              toy.outer[t] = 1;
+              break;
+            }
+          if (toy.outer[t]) break;
+        }
+      }
+    });
+    toy.index_outer_surface();
+  }
 
   // Area-uniform samples of the posed surface (and the same points in the bind pose).
   std::vector<double> cumulative;

@@ -54,8 +54,20 @@ struct RiggedToy {
   std::vector<Eigen::Vector2d> uv;
   std::shared_ptr<const std::vector<RiggedTexture>> textures;
   TriangleBvh bvh;  // over positions/triangles
+  // Per triangle, 1 when some of it is seen from outside (one of 26 directions from one of
+  // four points on it escapes the character), 0 for a face hidden inside another part
+  // (artists' meshes interpenetrate, and more so posed into contact). The truth at a point
+  // is read on this outer surface only: a hidden forearm under the chest's skin is not the
+  // chest's truth.
+  std::vector<uint8_t> outer;
+  TriangleBvh outer_bvh;                // over the outer triangles
+  std::vector<int32_t> outer_triangles;  // outer_bvh's triangle -> index into triangles
 
   int node_count() const { return tree.size(); }
+  // The closest point of the outer surface (triangle: index into triangles, -1 none).
+  ClosestPoint closest_outer_point(const Eigen::Vector3d& p) const;
+  // Builds outer_bvh and outer_triangles from positions, triangles and outer.
+  void index_outer_surface();
   // The node weights at a point of a triangle (barycentric weights of its corners).
   std::vector<float> weights_at(int triangle, const Eigen::Vector3d& barycentric) const;
   // The bone a point belongs to, given its weights: among the bones leaving the heaviest

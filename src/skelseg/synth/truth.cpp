@@ -57,7 +57,7 @@ double Truth::distance_to_slab(const Eigen::Vector3d& p_world) const {
 
 std::vector<float> Truth::weights_at(const Eigen::Vector3d& p_world, double* distance) const {
   if (!model.rigged) throw InternalError("Truth::weights_at: the truth of a procedural toy has no weights");
-  const ClosestPoint c = model.rigged->bvh.closest_point(world_to_model * p_world);
+  const ClosestPoint c = model.rigged->closest_outer_point(world_to_model * p_world);
   if (distance) *distance = c.distance;
   return model.rigged->weights_at(c.triangle, c.barycentric);
 }
@@ -65,7 +65,7 @@ std::vector<float> Truth::weights_at(const Eigen::Vector3d& p_world, double* dis
 int Truth::label_at(const Eigen::Vector3d& p_world) const {
   if (model.rigged) {
     const Eigen::Vector3d p = world_to_model * p_world;
-    const ClosestPoint c = model.rigged->bvh.closest_point(p);
+    const ClosestPoint c = model.rigged->closest_outer_point(p);
     return model.rigged->bone_at(p, model.rigged->weights_at(c.triangle, c.barycentric));
   }
   int nearest = -1;
@@ -122,13 +122,14 @@ void write_truth(const Truth& t, const std::filesystem::path& truth_json) {
                   {"triangles", toy.triangles.size()},
                   {"nodes", toy.node_count()},
                   {"record", "little-endian: vertices x float32 x, y, z (model frame, m); triangles x int32 a, b, c; "
-                             "vertices x nodes float32 node weights"}}}};
+                             "vertices x nodes float32 node weights; triangles x uint8 outer (1: seen from outside)"}}}};
     std::string mesh;
     for (const auto& p : toy.positions)
       for (int k = 0; k < 3; ++k) put_u32(mesh, float_bits(float(p[k])));
     for (const auto& tri : toy.triangles)
       for (int k = 0; k < 3; ++k) put_u32(mesh, static_cast<uint32_t>(tri[size_t(k)]));
     for (float w : toy.node_weights) put_u32(mesh, float_bits(w));
+    for (uint8_t o : toy.outer) mesh.push_back(static_cast<char>(o));
     const auto mesh_path = truth_json.parent_path() / kMeshFile;
     std::ofstream mout(mesh_path, std::ios::binary);
     mout.write(mesh.data(), static_cast<std::streamsize>(mesh.size()));
@@ -222,7 +223,7 @@ Truth read_truth(const std::filesystem::path& truth_json) {
     std::ifstream min(mesh_path, std::ios::binary);
     if (!min) throw InputError(mesh_path.string(), "", "file cannot be read");
     const std::string bytes((std::istreambuf_iterator<char>(min)), std::istreambuf_iterator<char>());
-    const size_t want = 4 * (3 * nv + 3 * nt + nv * nn);
+    const size_t want = 4 * (3 * nv + 3 * nt + nv * nn) + nt;
     if (bytes.size() != want)
       throw InputError(mesh_path.string(), "", "expected " + std::to_string(want) + " bytes (rig/mesh's counts), got " +
                                                    std::to_string(bytes.size()));
@@ -239,10 +240,15 @@ Truth read_truth(const std::filesystem::path& truth_json) {
       toy->triangles.push_back(tri);
     }
     for (size_t i = 0; i < nv * nn; ++i, p += 4) toy->node_weights.push_back(bits_float(get_u32(p)));
+    for (size_t i = 0; i < nt; ++i, ++p) {
+      if (*p != 0 && *p != 1) throw InputError(mesh_path.string(), "triangle " + std::to_string(i), "outer flag not 0 or 1");
+      toy->outer.push_back(static_cast<uint8_t>(*p));
+    }
     toy->base_color.assign(nv, Eigen::Vector3d::Constant(0.8));
     toy->texture.assign(nv, -1);
     toy->uv.assign(nv, Eigen::Vector2d::Zero());
     toy->bvh = TriangleBvh(toy->positions, toy->triangles);
+    toy->index_outer_surface();
     t.model.rigged = toy;
   }
 

@@ -16,7 +16,9 @@
 // artist's own bind pose, or parent and child), "mesh": {"file": "truth_mesh.bin",
 // "vertices": V, "triangles": T, "nodes": N}}. truth_mesh.bin, little-endian: V x float32
 // x, y, z (MODEL frame, m), then T x int32 a, b, c, then V x N float32: per vertex the
-// artist's weights summed onto the template's nodes (synth/rigged_toy.h), template order.
+// artist's weights summed onto the template's nodes (synth/rigged_toy.h), template order,
+// then T x uint8: 1 where the triangle is seen from outside (RiggedToy::outer); the
+// weights and labels at a point are read on those only.
 // The surface samples' labels are then the bones of those weights (RiggedToy::bone_at).
 //
 // write_truth writes both files (the side file beside truth.json); read_truth
@@ -52,7 +54,7 @@ struct Truth {
   std::string rig_model, rig_pose;
   bool is_rigged() const { return model.rigged != nullptr; }
   // A rigged character: the artist's node weights (template order, summing to 1) at the
-  // truth surface point closest to p_world (barycentric on its triangle), and the
+  // outer truth surface point closest to p_world (barycentric on its triangle), and the
   // distance to it (m). An InternalError for a procedural toy.
   std::vector<float> weights_at(const Eigen::Vector3d& p_world, double* distance = nullptr) const;
 
