@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <map>
 
+#include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/read_scan.h"
 #include "skelseg/io/load_frame.h"
@@ -162,8 +163,14 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
   EXPECT_EQ(r2.exit_code, 2) << r2.output;
 }
 
-// The pipeline's rig on every case, scored.
+// The pipeline's rig on every case, scored. The floors are on the means over the eight
+// cases, a regression guard a few points under what the pipeline reaches today (means of
+// 2026-12-24: dominant 0.697, gross errors 0.082, L1 0.592), far from issue 23's targets
+// (gross errors at most 1% on every case, dominant accuracy 0.03 above Blender's bone
+// heat, L1 at most 0.35): `bash bench/run.sh rig` prints both side by side.
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
+  double sum_dominant = 0, sum_gross = 0, sum_l1 = 0;
+  int cases = 0;
   std::printf("%-28s %8s %9s %7s %7s %10s %8s\n", "case", "vertices", "dominant", "gross", "L1", "cross-tri", "closed");
   for (const RigCase& c : skelseg::testing::rig_cases()) {
     ScratchDir dir("rig-run-" + c.name);
@@ -172,6 +179,15 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
     const Rig rig = value_of<Rig>(*pipeline.result.outputs.at("skin"));
     const Eigen::Isometry3d world_to_model = value_of<ModelFrame>(*pipeline.result.outputs.at("frame")).world_to_model;
     const Truth t = read_truth(s.truth);
+    if (std::getenv("SKELSEG_SEEDS")) {  // diagnosis: each bone's seeds and voxels
+      const auto& fields = dynamic_cast<const CollectionArtifact&>(*pipeline.result.outputs.at("distance"));
+      const Segmentation& seg = value_of<Segmentation>(*pipeline.result.outputs.at("segment"));
+      for (size_t b = 0; b < fields.items().size(); ++b) {
+        const BoneField& f = fields.value<BoneField>(fields.items()[b]);
+        std::printf("    %-22s seeds %6lld, voxels %6lld\n", f.bone.c_str(), (long long)f.seeds,
+                    (long long)seg.voxels_per_bone[b]);
+      }
+    }
     std::vector<int> node_of_joint;
     for (const RigJoint& j : rig.joints) {
       node_of_joint.push_back(t.model.tree.index_of(j.name));
@@ -200,11 +216,18 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
                     t.model.tree.names[size_t(worst[k].second.first)].c_str(),
                     t.model.tree.names[size_t(worst[k].second.second)].c_str());
     }
+    sum_dominant += r.dominant_accuracy, sum_gross += r.gross_errors, sum_l1 += r.weight_l1, ++cases;
     EXPECT_EQ(r.far, 0) << c.name;  // the mesh is the character's surface
     // Off the surface by 5 mm or more: the undersides the cameras above the ground never
     // see (a quadruped's belly, filled down towards the ground), nowhere else.
     EXPECT_LT(double(r.off_surface) / double(r.vertices), 0.1) << c.name;
   }
+  ASSERT_GE(cases, 8);
+  std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,
+              sum_gross / cases, sum_l1 / cases);
+  EXPECT_GE(sum_dominant / cases, 0.67);
+  EXPECT_LE(sum_gross / cases, 0.10);
+  EXPECT_LE(sum_l1 / cases, 0.62);
 }
 
 }  // namespace
