@@ -71,7 +71,8 @@ json score_json(const RigScores& s) {
   return {{"vertices", s.vertices}, {"scored", s.scored}, {"far", s.far}, {"off_surface", s.off_surface},
           {"dominant_accuracy", s.dominant_accuracy}, {"gross_errors", s.gross_errors},
           {"weight_l1", s.weight_l1}, {"triangles", s.triangles},
-          {"cross_part_triangles", s.cross_part_triangles}, {"parts", s.parts}, {"closed_parts", s.closed_parts}};
+          {"cross_part_triangles", s.cross_part_triangles}, {"parts", s.parts}, {"closed_parts", s.closed_parts},
+          {"coverage", s.coverage}};
 }
 
 // Runs Blender's bone heat on a model-frame mesh; returns the peer's JSON (with its scores
@@ -121,7 +122,8 @@ int main(int argc, char** argv) {
   const fs::path cases_file = argv[1], models = argv[2], work = argv[3];
   const std::string blender = argc > 4 ? argv[4] : "blender";
   const json doc = read_json_file(cases_file);
-  std::printf("%-28s %-26s %9s %7s %7s %9s %8s\n", "case", "method", "dominant", "gross", "L1", "cross-tri", "closed");
+  std::printf("%-28s %-26s %9s %7s %7s %9s %8s %8s\n", "case", "method", "dominant", "gross", "L1", "cross-tri", "closed",
+              "coverage");
   for (const auto& c : doc["cases"]) {
     const std::string name = c["name"];
     const fs::path dir = work / name;
@@ -191,9 +193,10 @@ int main(int argc, char** argv) {
         continue;
       }
       const json& sc = row["scores"];
-      std::printf("%-28s %-26s %9.3f %7.3f %7.3f %9lld %5d/%d%s\n", name.c_str(), method.c_str(),
+      std::printf("%-28s %-26s %9.3f %7.3f %7.3f %9lld %5d/%d %8.3f%s\n", name.c_str(), method.c_str(),
                   sc["dominant_accuracy"].get<double>(), sc["gross_errors"].get<double>(), sc["weight_l1"].get<double>(),
                   (long long)sc["cross_part_triangles"].get<int64_t>(), sc["closed_parts"].get<int>(), sc["parts"].get<int>(),
+                  sc["coverage"].get<double>(),
                   row.value("failed_bones_warning", false) ? "  (Blender: failed to find solution)" : "");
     }
     std::fflush(stdout);

@@ -171,7 +171,8 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   double sum_dominant = 0, sum_gross = 0, sum_l1 = 0;
   int cases = 0;
-  std::printf("%-28s %8s %9s %7s %7s %10s %8s\n", "case", "vertices", "dominant", "gross", "L1", "cross-tri", "closed");
+  std::printf("%-28s %8s %9s %7s %7s %10s %8s %8s\n", "case", "vertices", "dominant", "gross", "L1", "cross-tri", "closed",
+              "coverage");
   for (const RigCase& c : skelseg::testing::rig_cases()) {
     ScratchDir dir("rig-run-" + c.name);
     const SynthResult s = synth_scan(c.options, dir / "scan");
@@ -204,9 +205,10 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
       weights.push_back(w);
     }
     const RigScores r = score_rig_against_truth(t, world, rig.mesh.triangles, weights);
-    std::printf("%-28s %8lld %9.3f %7.3f %7.3f %10lld %5d/%d   (%lld off the surface by 5 mm+)\n", c.name.c_str(),
+    std::printf("%-28s %8lld %9.3f %7.3f %7.3f %10lld %5d/%d %8.3f  (%lld off the surface by 5 mm+)\n", c.name.c_str(),
                 (long long)r.vertices, r.dominant_accuracy, r.gross_errors, r.weight_l1, (long long)r.cross_part_triangles,
-                r.closed_parts, r.parts, (long long)r.off_surface);
+                r.closed_parts, r.parts, r.coverage, (long long)r.off_surface);
+    EXPECT_GT(r.coverage, 0.97) << c.name;  // the rig covers the whole character
     if (std::getenv("SKELSEG_GROSS")) {  // diagnosis: the commonest gross errors
       std::vector<std::pair<int64_t, std::pair<int, int>>> worst;
       for (const auto& [nodes, count] : r.gross_by_nodes) worst.push_back({count, nodes});

@@ -118,6 +118,36 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
     s.cross_part_triangles += !(is_natural(a, b) && is_natural(b, c) && is_natural(a, c));
   }
 
+  // Coverage: truth surface samples with a vertex within coverage_distance.
+  {
+    const double cell = o.coverage_distance;
+    auto key = [&](const Eigen::Vector3i& c) {
+      return (int64_t(c.x() + 1000000) * 2000003 + (c.y() + 1000000)) * 2000003 + (c.z() + 1000000);
+    };
+    auto cell_of = [&](const Eigen::Vector3d& p) { return Eigen::Vector3i((p / cell).array().floor().cast<int>()); };
+    std::unordered_map<int64_t, std::vector<int32_t>> grid;
+    for (size_t v = 0; v < nv; ++v) grid[key(cell_of(positions[v]))].push_back(int32_t(v));
+    int64_t covered = 0;
+    for (const Eigen::Vector3f& q : truth.surface_points) {
+      const Eigen::Vector3d p = q.cast<double>();
+      const Eigen::Vector3i c = cell_of(p);
+      bool near = false;
+      for (int dz = -1; dz <= 1 && !near; ++dz)
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dx = -1; dx <= 1 && !near; ++dx) {
+            auto it = grid.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+            if (it == grid.end()) continue;
+            for (int32_t v : it->second)
+              if ((positions[size_t(v)] - p).norm() <= o.coverage_distance) {
+                near = true;
+                break;
+              }
+          }
+      covered += near;
+    }
+    s.coverage = truth.surface_points.empty() ? 0.0 : double(covered) / double(truth.surface_points.size());
+  }
+
   // Parts once coincident vertices are welded, and which are closed.
   std::map<std::array<float, 3>, int> weld_of;
   std::vector<int> weld(nv);

@@ -19,6 +19,9 @@
 //   - cross-part triangles: triangles whose corners' truth nodes include a pair that is
 //     neither equal nor a natural contact (touching in the artist's bind pose, or parent
 //     and child): a triangle that bridges a contact the pose made;
+//   - coverage: the share of the truth's surface samples (truth_surface.bin, the outer
+//     surface uniform by area) within coverage_distance of a vertex: a surface that lost
+//     pieces (a peer given only the largest loose piece) scores well on what it kept;
 //   - parts: connected parts once coincident vertices (the same float position) are
 //     welded, and how many of them are closed (every edge in exactly two triangles, wound
 //     consistently).
@@ -42,6 +45,7 @@ struct RigScoreOptions {
   double off_surface_distance = 0.005;  // m: scored vertices this far are counted as off the surface
   double gross_min_weight = 0.1;     // an artist weight that counts as "the artist gives it"
   int gross_hops = 2;                // tree hops (node to node) that make an error gross
+  double coverage_distance = 0.005;  // m
 };
 
 struct RigScores {
@@ -51,6 +55,7 @@ struct RigScores {
   double weight_l1 = 0;          // mean over scored vertices, 0..2
   int64_t triangles = 0, cross_part_triangles = 0;
   int parts = 0, closed_parts = 0;
+  double coverage = 0;  // 0..1
   // Gross errors by (the vertex's heaviest node, the truth's heaviest node), for diagnosis.
   std::map<std::pair<int, int>, int64_t> gross_by_nodes;
 };
