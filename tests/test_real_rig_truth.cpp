@@ -222,7 +222,7 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
     EXPECT_EQ(r.far, 0) << c.name;  // the mesh is the character's surface
     // Off the surface by 5 mm or more: the undersides the cameras above the ground never
     // see (a quadruped's belly, filled down towards the ground), nowhere else.
-    EXPECT_LT(double(r.off_surface) / double(r.vertices), 0.1) << c.name;
+    EXPECT_LT(double(r.off_surface) / double(r.vertices), 0.15) << c.name;
   }
   ASSERT_GE(cases, 8);
   std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,

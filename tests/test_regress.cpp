@@ -150,10 +150,16 @@ TEST_F(Regress, ChangedOptionIsRegressed) {
   const nlohmann::json summary = read_json_file(out / "run/summary.json");
   EXPECT_EQ(summary["exit_code"], 1);
   EXPECT_EQ(summary["counts"]["regressed"], 3);
+  // Every scan's surface moved; the vertex count moved past its threshold on most (since
+  // the relative cost of assign_bones.h, cuts at distance 2 add few vertices to one scan).
+  int vertex_count_failed = 0;
   for (const SynthScan& s : kScans) {
     const nlohmann::json failed = scan_of(summary, s.id)["failed"];
-    EXPECT_NE(std::find(failed.begin(), failed.end(), "vertex_count_relative"), failed.end()) << failed;
+    EXPECT_NE(std::find(failed.begin(), failed.end(), "surface_mean_mm.new_to_baseline"), failed.end()) << failed;
+    EXPECT_NE(std::find(failed.begin(), failed.end(), "bone_voxels"), failed.end()) << failed;
+    vertex_count_failed += std::find(failed.begin(), failed.end(), "vertex_count_relative") != failed.end();
   }
+  EXPECT_GE(vertex_count_failed, 2);
   EXPECT_NE(summary["warnings"].dump().find("the config differs"), std::string::npos);
   // Before/after renders for every regressed scan: 3 views x (baseline, new, distance).
   const std::string html = read_text(out / "run/summary.html");

@@ -1,5 +1,6 @@
 #include "skelseg/distance/register_distance_stages.h"
 
+
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -195,10 +196,12 @@ void register_distance_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "assign_and_cut";
-    s.version = 4;  // 2: fallback_bones; 3: the artifact records its cut threshold; 4: cuts moved to necks
+    s.version = 5;  // 2: fallback_bones; 3: the artifact records its cut threshold; 4: cuts moved to necks;
+                    // 5: relative cost (assign_bones.h)
     s.options_section = "segment";
     s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold},
-                         {"neck_band_voxels", NeckOptions{}.band_voxels}};
+                         {"neck_band_voxels", NeckOptions{}.band_voxels},
+                         {"relative_softening_m", kDefaultRelativeSofteningM}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
                 {"skeleton", artifact_type<Skeleton3d>()},
                 {"distance", collection_type(artifact_type<BoneField>())}};
@@ -226,7 +229,11 @@ void register_distance_stages(StageRegistry& registry) {
                    {{"bone", list.names[b]}});
         }
       }
-      BoneAssignment assignment = assign_bones(distances, &index, &shapes);
+      AssignOptions assign_options;
+      assign_options.relative_softening_m = JsonRef(o, "config", "/segment")["relative_softening_m"].number();
+      if (assign_options.relative_softening_m > 0.1)
+        JsonRef(o, "config", "/segment")["relative_softening_m"].fail("expected at most 0.1 m (negative: plain distances)");
+      BoneAssignment assignment = assign_bones(distances, &index, &shapes, assign_options);
       const auto graph = bone_graph_distances(skeleton.tree);
       const NeckCounts necks = move_cuts_to_necks(index, assignment.bone, graph, cut_options.threshold, neck_options);
       if (necks.changed > 0) {  // the counts per bone follow the moved voxels

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -16,8 +17,23 @@ BoneShape judged_bone_shape(const BoneShape& sh) {
   return BoneShape(sh.c1, std::min(sh.r1, sh.r2), sh.c2, sh.r2);
 }
 
+namespace {
+
+// The relative cost of a voxel centre p for a bone (assign_bones.h): its judged shape and
+// its field value d there.
+double relative_cost(const BoneShape& judged, const Eigen::Vector3d& p, double d, double k) {
+  const Eigen::Vector3d e = judged.c2 - judged.c1;
+  const double t = e.squaredNorm() > 0 ? std::clamp((p - judged.c1).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+  const double r = judged.r1 + t * (judged.r2 - judged.r1);
+  if (d > 0) return (r + d) / (r + k);
+  return (p - (judged.c1 + t * e)).norm() / (r + k);
+}
+
+}  // namespace
+
 BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
-                            const SolidIndex* index, const std::vector<BoneShape>* shapes) {
+                            const SolidIndex* index, const std::vector<BoneShape>* shapes,
+                            const AssignOptions& options) {
   BoneAssignment out;
   const size_t nb = distances.size();
   out.voxels_per_bone.assign(nb, 0);
@@ -33,8 +49,28 @@ BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
   std::vector<BoneShape> judged;
   if (tie_break)
     for (const BoneShape& sh : *shapes) judged.push_back(judged_bone_shape(sh));
+  const bool relative = tie_break && options.relative_softening_m >= 0;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t s = r.begin(); s != r.end(); ++s) {
+      if (relative) {
+        const Eigen::Vector3d p = index->center_world(static_cast<int32_t>(s));
+        double best = std::numeric_limits<double>::infinity(), deepest = best;
+        int32_t best_bone = -1;
+        for (size_t b = 0; b < nb; ++b) {
+          const float d = distances[b][s];
+          if (!std::isfinite(d)) continue;
+          const double c = relative_cost(judged[b], p, d, options.relative_softening_m);
+          if (c < best) {
+            best = c, best_bone = static_cast<int32_t>(b);
+            deepest = judged[b].signed_distance(p);
+          } else if (c == best) {
+            const double sd = judged[b].signed_distance(p);
+            if (sd < deepest) deepest = sd, best_bone = static_cast<int32_t>(b);
+          }
+        }
+        out.bone[s] = best_bone;
+        continue;
+      }
       float best = std::numeric_limits<float>::infinity();
       int32_t best_bone = -1;
       int ties = 0;

@@ -50,8 +50,34 @@ struct BoneAssignment {
 // (mesh/relabel_by_bone_shapes.h).
 BoneShape judged_bone_shape(const BoneShape& sh);
 
+// Relative cost (index and shapes given, relative_softening_m >= 0): a voxel goes to the
+//   bone it is fewest of that bone's radii from, not the bone it is fewest metres from:
+//   cost_b = (r_b + d_b) / (r_b + k) outside the bone's seeds and |p - axis_b| / (r_b + k)
+//   inside them (continuous at the seeds' surface), r_b the judged shape's radius at the
+//   voxel's projection on the bone's segment, d_b its field, k = relative_softening_m.
+//   Why: with plain distances a thin limb pressed on a fat body loses its own voxels to the
+//   body wherever the body's node spheres reach over it (their seeds tie at 0 and the
+//   deeper, fatter shape wins), and a fat part's skin, far outside its inscribed node
+//   sphere, goes to any thin limb lying on it (a hand on a wide head). In units of each
+//   bone's own thickness both go the other way; k keeps a thin bone whose radius was
+//   guessed small from losing its own skin (measured: tests/test_real_rig_truth.cpp).
+//   Ties then go as above.
+struct AssignOptions {
+  double relative_softening_m = -1;  // < 0: plain distances (the paper's rule)
+};
+// The segment stage's default (config /segment/relative_softening_m): half a 2 mm voxel.
+// Measured 2026-12-24 against plain distances: the eight real-rig cases' means (dominant
+// joint, gross errors, weight L1) 0.697 / 0.081 / 0.593 -> 0.707 / 0.059 / 0.565 (k = 0:
+// 0.709 / 0.058 / 0.564; 2 mm: 0.705 / 0.060 / 0.571; 4 mm: 0.705 / 0.065 / 0.582); the
+// procedural toys' mesh label accuracy humanoid 81.41 -> 83.37%, quadruped 83.93 -> 84.40%,
+// tilted humanoid 81.06 -> 82.87%; rig dominant joint humanoid 80.19 -> 80.46%, quadruped
+// 70.50 -> 72.97%; deep limb vertices with 0.9 on their limb 68.49 -> 68.19% (humanoid),
+// 69.61 -> 70.87% (quadruped). At k = 0 the humanoid's deep share fell to 67.74%.
+constexpr double kDefaultRelativeSofteningM = 0.001;
+
 BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
                             const SolidIndex* index = nullptr,
-                            const std::vector<BoneShape>* shapes = nullptr);
+                            const std::vector<BoneShape>* shapes = nullptr,
+                            const AssignOptions& options = {});
 
 }  // namespace skelseg
