@@ -11,6 +11,9 @@
 //     FLT_EPSILON no weight, and fails on every bone with "failed to find solution" when
 //     such triangles cut a region off: at 10x our meshes keep 46-116 of them, at 100x none);
 //   - "blender_fused_x10": the same at 10x, the scale first tried (issue 23);
+//   - "blender_fused_pieces_x100": where the fused surface fell into pieces (a thin neck
+//     fused open), every piece of at least 2% of its vertices, so the peer's score covers
+//     the character (its largest piece alone may be half of it: see "coverage");
 //   - "blender_skelseg_mesh_x100": skelseg's own separated mesh, scaled 100x.
 // Blender runs as `blender -b --factory-startup --python bench/blender_bone_heat.py` on the
 // skeleton the pipeline found (the same nodes skelseg's rig uses); its failures ("failed
@@ -22,6 +25,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -170,18 +174,27 @@ int main(int argc, char** argv) {
     const int parts = connected_parts(fused);
     std::vector<int64_t> part_size(size_t(parts), 0);
     for (int32_t p : fused.part) ++part_size[size_t(p)];
-    const int keep = int(std::max_element(part_size.begin(), part_size.end()) - part_size.begin());
-    std::vector<int32_t> remap(fused.positions.size(), -1);
-    std::vector<Eigen::Vector3f> kept;
-    for (size_t v = 0; v < fused.positions.size(); ++v)
-      if (fused.part[v] == keep) remap[v] = int32_t(kept.size()), kept.push_back(fused.positions[v]);
-    std::vector<std::array<int32_t, 3>> kept_triangles;
-    for (const auto& t : fused.triangles)
-      if (remap[size_t(t[0])] >= 0) kept_triangles.push_back({remap[size_t(t[0])], remap[size_t(t[1])], remap[size_t(t[2])]});
+    const int largest = int(std::max_element(part_size.begin(), part_size.end()) - part_size.begin());
+    // The fused surface's parts that `keep` accepts, renumbered.
+    auto pieces = [&](const std::function<bool(int)>& keep, std::vector<Eigen::Vector3f>* kept,
+                      std::vector<std::array<int32_t, 3>>* kept_triangles) {
+      std::vector<int32_t> remap(fused.positions.size(), -1);
+      for (size_t v = 0; v < fused.positions.size(); ++v)
+        if (keep(fused.part[v])) remap[v] = int32_t(kept->size()), kept->push_back(fused.positions[v]);
+      for (const auto& t : fused.triangles)
+        if (remap[size_t(t[0])] >= 0) kept_triangles->push_back({remap[size_t(t[0])], remap[size_t(t[1])], remap[size_t(t[2])]});
+    };
+    std::vector<Eigen::Vector3f> kept, big;
+    std::vector<std::array<int32_t, 3>> kept_triangles, big_triangles;
+    pieces([&](int p) { return p == largest; }, &kept, &kept_triangles);
+    pieces([&](int p) { return part_size[size_t(p)] * 50 >= int64_t(fused.positions.size()); }, &big, &big_triangles);
     rows.emplace_back("blender_fused_x100",
                       run_blender(blender, dir, "fused_x100", 100, truth, world_to_model, kept, kept_triangles, rig));
     rows.emplace_back("blender_fused_x10",
                       run_blender(blender, dir, "fused_x10", 10, truth, world_to_model, kept, kept_triangles, rig));
+    if (big.size() != kept.size())
+      rows.emplace_back("blender_fused_pieces_x100",
+                        run_blender(blender, dir, "fused_pieces_x100", 100, truth, world_to_model, big, big_triangles, rig));
     rows.emplace_back("blender_skelseg_mesh_x100", run_blender(blender, dir, "skelseg_mesh_x100", 100, truth, world_to_model,
                                                                rig.mesh.positions, rig.mesh.triangles, rig));
     for (auto& [method, row] : rows) {

@@ -165,7 +165,8 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 
 // The pipeline's rig on every case, scored. The floors are on the means over the eight
 // cases, a regression guard a few points under what the pipeline reaches today (means of
-// 2026-12-24: dominant 0.697, gross errors 0.082, L1 0.592), far from issue 23's targets
+// 2026-12-24 with the relative cost of segment/assign_bones.h: dominant 0.707, gross errors
+// 0.059, L1 0.565; with plain distances 0.697, 0.081, 0.593), far from issue 23's targets
 // (gross errors at most 1% on every case, dominant accuracy 0.03 above Blender's bone
 // heat, L1 at most 0.35): `bash bench/run.sh rig` prints both side by side.
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
@@ -227,9 +228,9 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   ASSERT_GE(cases, 8);
   std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,
               sum_gross / cases, sum_l1 / cases);
-  EXPECT_GE(sum_dominant / cases, 0.67);
-  EXPECT_LE(sum_gross / cases, 0.10);
-  EXPECT_LE(sum_l1 / cases, 0.62);
+  EXPECT_GE(sum_dominant / cases, 0.68);
+  EXPECT_LE(sum_gross / cases, 0.075);
+  EXPECT_LE(sum_l1 / cases, 0.59);
 }
 
 }  // namespace
