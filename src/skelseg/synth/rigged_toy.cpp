@@ -36,6 +36,49 @@ int64_t cell_key(const V3& p, double cell) {
 
 }  // namespace
 
+std::vector<RiggedToy::SurfacePoint> RiggedToy::draw_surface_points(int count, uint64_t key) const {
+  std::vector<double> cumulative;
+  double area = 0;
+  for (const auto& t : triangles) {
+    area += 0.5 * (positions[size_t(t[1])] - positions[size_t(t[0])]).cross(positions[size_t(t[2])] - positions[size_t(t[0])]).norm();
+    cumulative.push_back(area);
+  }
+  SynthRng rng(key);
+  std::vector<SurfacePoint> out(size_t(std::max(0, count)));
+  for (SurfacePoint& s : out) {
+    const double pick = rng.uniform() * area;
+    s.triangle = int(std::min(cumulative.size() - 1,
+                              size_t(std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin())));
+    double a = rng.uniform(), b = rng.uniform();
+    if (a + b > 1) a = 1 - a, b = 1 - b;
+    s.barycentric = V3(1 - a - b, a, b);
+  }
+  return out;
+}
+
+Eigen::Vector3d RiggedToy::position_of(const SurfacePoint& s) const {
+  const auto& tri = triangles[size_t(s.triangle)];
+  V3 p = V3::Zero();
+  for (int c = 0; c < 3; ++c) p += s.barycentric[c] * positions[size_t(tri[size_t(c)])];
+  return p;
+}
+
+bool RiggedToy::seen_from_outside(const Eigen::Vector3d& p, int triangle) const {
+  static const std::vector<V3> directions = [] {
+    std::vector<V3> d;
+    for (int z = -1; z <= 1; ++z)
+      for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x)
+          if (x || y || z) d.push_back(V3(x, y, z).normalized());
+    return d;
+  }();
+  const V3 n = bvh.face_normal(triangle);
+  for (const V3& d : directions)
+    // From just off the face on the side the ray leaves by.
+    if (!bvh.intersect(p + 1e-5 * (n.dot(d) >= 0 ? n : V3(-n)), d, 0.0, 1.0, nullptr)) return true;
+  return false;
+}
+
 ClosestPoint RiggedToy::closest_outer_point(const Eigen::Vector3d& p) const {
   ClosestPoint c = outer_bvh.closest_point(p);
   if (c.triangle >= 0) c.triangle = outer_triangles[size_t(c.triangle)];
@@ -178,49 +221,22 @@ RiggedToy make_rigged_toy(const RiggedModel& model, const ModelPose& pose) {
   toy.bvh = TriangleBvh(toy.positions, toy.triangles);
 
   // The outer surface: triangles some point of which is seen from outside.
-  {
-    std::vector<V3> directions;
-    for (int z = -1; z <= 1; ++z)
-      for (int y = -1; y <= 1; ++y)
-        for (int x = -1; x <= 1; ++x)
-          if (x || y || z) directions.push_back(V3(x, y, z).normalized());
-    toy.outer.assign(toy.triangles.size(), 0);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, toy.triangles.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t t = r.begin(); t < r.end(); ++t) {
-        const auto& tri = toy.triangles[t];
-        const V3 a = toy.positions[size_t(tri[0])], b = toy.positions[size_t(tri[1])], c = toy.positions[size_t(tri[2])];
-        const V3 n = toy.bvh.face_normal(int(t));
-        for (const V3& w : {V3(1.0 / 3, 1.0 / 3, 1.0 / 3), V3(0.6, 0.2, 0.2), V3(0.2, 0.6, 0.2), V3(0.2, 0.2, 0.6)}) {
-          const V3 p = w[0] * a + w[1] * b + w[2] * c;
-          for (const V3& d : directions)
-            if (!toy.bvh.intersect(p + 1e-6 * (n.dot(d) >= 0 ? n : V3(-n)), d, 0.0, 1.0, nullptr)) {
-              toy.outer[t] = 1;
-              break;
-            }
-          if (toy.outer[t]) break;
+  toy.outer.assign(toy.triangles.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, toy.triangles.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t < r.end(); ++t)
+      for (const V3& w : {V3(1.0 / 3, 1.0 / 3, 1.0 / 3), V3(0.6, 0.2, 0.2), V3(0.2, 0.6, 0.2), V3(0.2, 0.2, 0.6)})
+        if (toy.seen_from_outside(toy.position_of({int(t), w}), int(t))) {
+          toy.outer[t] = 1;
+          break;
         }
-      }
-    });
-    toy.index_outer_surface();
-  }
+  });
+  toy.index_outer_surface();
 
   // Area-uniform samples of the posed surface (and the same points in the bind pose).
-  std::vector<double> cumulative;
-  double area = 0;
-  for (const auto& t : toy.triangles) {
-    area += 0.5 * (toy.positions[size_t(t[1])] - toy.positions[size_t(t[0])])
-                      .cross(toy.positions[size_t(t[2])] - toy.positions[size_t(t[0])]).norm();
-    cumulative.push_back(area);
-  }
-  SynthRng rng(stream_key(0x52494747, {0x504C4143}));
   std::vector<Sample> samples;
-  for (int s = 0; s < kPlacementSamples; ++s) {
-    const double pick = rng.uniform() * area;
-    const int t = int(std::min(cumulative.size() - 1,
-                               size_t(std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin())));
-    double a = rng.uniform(), b = rng.uniform();
-    if (a + b > 1) a = 1 - a, b = 1 - b;
-    const V3 bary(1 - a - b, a, b);
+  for (const RiggedToy::SurfacePoint& at : toy.draw_surface_points(kPlacementSamples, stream_key(0x52494747, {0x504C4143}))) {
+    const int t = at.triangle;
+    const V3 bary = at.barycentric;
     Sample smp{t, bary, V3::Zero(), V3::Zero(), -1, -1};
     const auto& tri = toy.triangles[size_t(t)];
     int corner = 0;

@@ -64,6 +64,17 @@ struct RiggedToy {
   std::vector<int32_t> outer_triangles;  // outer_bvh's triangle -> index into triangles
 
   int node_count() const { return tree.size(); }
+  // A point on a triangle: its barycentric weights of the corners.
+  struct SurfacePoint {
+    int triangle = -1;
+    Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();
+  };
+  // `count` points uniform by area, drawn from the stream `key` (synth_random.h).
+  std::vector<SurfacePoint> draw_surface_points(int count, uint64_t key) const;
+  Eigen::Vector3d position_of(const SurfacePoint& s) const;
+  // Whether the point p of `triangle` is seen from outside: one of 26 directions (the
+  // axes, face and corner diagonals), cast from just off the face, leaves the character.
+  bool seen_from_outside(const Eigen::Vector3d& p, int triangle) const;
   // The closest point of the outer surface (triangle: index into triangles, -1 none).
   ClosestPoint closest_outer_point(const Eigen::Vector3d& p) const;
   // Builds outer_bvh and outer_triangles from positions, triangles and outer.

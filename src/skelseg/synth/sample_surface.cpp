@@ -74,57 +74,19 @@ namespace {
 // directions sees them from outside (points on a part hidden inside another are dropped).
 SurfaceSamples sample_rigged(const ToyModel& model, int candidates, uint64_t key) {
   const RiggedToy& toy = *model.rigged;
-  std::vector<double> cumulative;
-  double area = 0;
-  for (const auto& t : toy.triangles) {
-    area += 0.5 * (toy.positions[size_t(t[1])] - toy.positions[size_t(t[0])])
-                      .cross(toy.positions[size_t(t[2])] - toy.positions[size_t(t[0])]).norm();
-    cumulative.push_back(area);
-  }
-  std::vector<V3> directions;
-  for (int z = -1; z <= 1; ++z)
-    for (int y = -1; y <= 1; ++y)
-      for (int x = -1; x <= 1; ++x)
-        if (x || y || z) directions.push_back(V3(x, y, z).normalized());
-  struct Candidate {
-    V3 point;
-    int label = -1;
-    bool kept = false;
-  };
-  std::vector<Candidate> drawn(size_t(std::max(0, candidates)));
-  SynthRng rng(key);
-  std::vector<std::pair<int, V3>> where(drawn.size());
-  for (auto& w : where) {
-    const double pick = rng.uniform() * area;
-    w.first = int(std::min(cumulative.size() - 1, size_t(std::lower_bound(cumulative.begin(), cumulative.end(), pick) -
-                                                          cumulative.begin())));
-    double a = rng.uniform(), b = rng.uniform();
-    if (a + b > 1) a = 1 - a, b = 1 - b;
-    w.second = V3(1 - a - b, a, b);
-  }
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, drawn.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
+  const std::vector<RiggedToy::SurfacePoint> where = toy.draw_surface_points(candidates, key);
+  std::vector<V3> points(where.size());
+  std::vector<int> labels(where.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, where.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i < r.end(); ++i) {
-      const auto& [t, bary] = where[i];
-      const auto& tri = toy.triangles[size_t(t)];
-      V3 p = V3::Zero();
-      for (int c = 0; c < 3; ++c) p += bary[c] * toy.positions[size_t(tri[size_t(c)])];
-      drawn[i].point = p;
-      if (slab_sdf(model, p) < 0) continue;
-      const V3 n = toy.bvh.face_normal(t);
-      for (const V3& d : directions) {
-        // Start just off the surface on the side the ray leaves by.
-        const V3 o = p + 1e-5 * (n.dot(d) >= 0 ? n : V3(-n));
-        if (!toy.bvh.intersect(o, d, 0.0, 1.0, nullptr)) {
-          drawn[i].kept = true;
-          break;
-        }
-      }
-      if (drawn[i].kept) drawn[i].label = toy.bone_at(p, toy.weights_at(t, bary));
+      points[i] = toy.position_of(where[i]);
+      if (slab_sdf(model, points[i]) < 0 || !toy.seen_from_outside(points[i], where[i].triangle)) continue;
+      labels[i] = toy.bone_at(points[i], toy.weights_at(where[i].triangle, where[i].barycentric));
     }
   });
   SurfaceSamples out;
-  for (const Candidate& c : drawn)
-    if (c.kept && c.label >= 0) out.points.push_back(c.point), out.labels.push_back(c.label);
+  for (size_t i = 0; i < where.size(); ++i)
+    if (labels[i] >= 0) out.points.push_back(points[i]), out.labels.push_back(labels[i]);
   return out;
 }
 
