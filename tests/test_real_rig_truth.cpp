@@ -11,6 +11,7 @@
 // a rig that hands every vertex to the root scores as it must; the scan is the posed mesh
 // (depth against the truth surface); the clicked nodes lie inside the limbs.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
@@ -131,6 +132,25 @@ TEST(RealRigTruth, TheScanIsThePosedMeshAndTheNodesLieInsideTheLimbs) {
     EXPECT_GT(t.model.node_radii[size_t(n)], 0.0008) << t.model.tree.names[size_t(n)];
     EXPECT_LT(t.model.node_radii[size_t(n)], 0.05) << t.model.tree.names[size_t(n)];
   }
+}
+
+// Every file a pure function of the options, whatever the thread count.
+TEST(RealRigTruth, SameCaseSameBytesAnyThreadCount) {
+  const RigCase c = skelseg::testing::rig_cases().back();
+  ScratchDir dir("rig-determinism");
+  synth_scan(c.options, dir / "a");
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    synth_scan(c.options, dir / "b");
+  }
+  size_t files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "a")) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    const fs::path rel = fs::relative(entry.path(), dir / "a");
+    EXPECT_EQ(skelseg::testing::read_text(entry.path()), skelseg::testing::read_text(dir / "b" / rel)) << rel;
+  }
+  EXPECT_EQ(files, 2u * 24 + 5);  // depth + colour frames, scan, annotations, truth and its two side files
 }
 
 TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
