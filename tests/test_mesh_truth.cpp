@@ -250,8 +250,9 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   }
 }
 
-// Floors of what the pipeline reaches today (issue 4 asks 97%), just under the measured
-// humanoid 81.4% (tilted 80.9%) and quadruped 83.9% at seed 3. The vertex bones are
+// Floors of what the pipeline reaches today (issue 4 asks 97%), under the measured
+// humanoid 83.4% (tilted 82.9%) and quadruped 84.4% at seed 3 since assign_bones.h's
+// relative cost (2026-12-24; 81.4%, 80.9% and 83.9% before). The vertex bones are
 // re-judged by the bone shapes (relabel_by_bone_shapes.h: quadruped 78.7% -> 82.5%, the
 // neck's and tail's skin where they leave the chest and rump), and the cuts between far
 // bones lie at the contacts' necks (move_cuts_to_necks.h: humanoid 80.75% -> 81.4%, the

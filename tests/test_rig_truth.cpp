@@ -171,9 +171,9 @@ TEST_P(RigTruth, WeightsFollowTheTruthAndRealReadersAgree) {
   const std::string toy = GetParam();
   ScratchDir dir("rig-" + toy);
   const RigRun run = rig_of_synth(toy, dir.path());
-  // Floors just under what the pipeline reaches today (dominant joint humanoid 80.2%,
-  // quadruped 70.5% since session 11's untidy fast marching, 71.0% before; deep limb
-  // 68.5%, 69.6%); issue 5 asks 95% dominant joints and 0.9 on the limb for every deep
+  // Floors under what the pipeline reaches today (dominant joint humanoid 80.5%, quadruped
+  // 73.0% since assign_bones.h's relative cost, 2026-12-24; 80.2% and 70.5% before; deep
+  // limb 68.2%, 70.9%; 68.5%, 69.6% before); issue 5 asks 95% dominant joints and 0.9 on the limb for every deep
   // limb vertex. The losses: the bone labels behind the weights
   // (tests/test_mesh_truth.cpp, about 80%), and the generator's pelvis sphere (3.5 cm,
   // wider than the body around it) that seeds the pelvis bones inside the thighs, so mid
