@@ -101,6 +101,7 @@ const std::vector<FuzzEntry>& fuzz_entries() {
       {"fuzz_read_farm_jobs", fuzz_read_farm_jobs},
       {"fuzz_read_calibration", fuzz_read_calibration},
       {"fuzz_read_marker_board", fuzz_read_marker_board},
+      {"fuzz_read_model_pose", fuzz_read_model_pose},
       {"fuzz_cache_manifest", fuzz_cache_manifest},
       {"fuzz_cache_entry", fuzz_cache_entry},
   };

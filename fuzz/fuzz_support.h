@@ -52,6 +52,7 @@ int fuzz_read_job_manifest(const uint8_t* data, size_t size);
 int fuzz_read_farm_jobs(const uint8_t* data, size_t size);
 int fuzz_read_calibration(const uint8_t* data, size_t size);
 int fuzz_read_marker_board(const uint8_t* data, size_t size);
+int fuzz_read_model_pose(const uint8_t* data, size_t size);
 int fuzz_cache_manifest(const uint8_t* data, size_t size);
 int fuzz_cache_entry(const uint8_t* data, size_t size);
 

@@ -113,7 +113,7 @@ for root, _, files in os.walk(os.path.join(work, "cache", "index")):
 # 3. The tests' files.
 by_format = {"skelseg-scan/1": "fuzz_read_scan", "skelseg-annotations/1": "fuzz_read_annotations",
              "skelseg-job/1": "fuzz_read_job_manifest", "skelseg-board/1": "fuzz_read_marker_board",
-             "skelseg-calibration/1": "fuzz_read_calibration"}
+             "skelseg-calibration/1": "fuzz_read_calibration", "skelseg-pose/1": "fuzz_read_model_pose"}
 by_name = [(r"scan\.json$", "fuzz_read_scan"), (r"annotations.*\.json$", "fuzz_read_annotations"),
            (r"board.*\.json$", "fuzz_read_marker_board"), (r"calibration.*\.json$", "fuzz_read_calibration"),
            (r"jobs.*\.json$", "fuzz_read_farm_jobs"), (r"incoming%.*\.json$|job\.json$", "fuzz_read_job_manifest")]
