@@ -19,7 +19,8 @@
 // skeleton the pipeline found (the same nodes skelseg's rig uses); its failures ("failed
 // to find solution", bones without weights) are recorded in the JSON line, and vertices
 // it left without weights score as wrong.
-// Prints one JSON line per case and method, and a table.
+// Prints a table; writes one JSON line per case and method to WORK_DIR/rig.jsonl (stderr
+// carries the pipeline's log).
 // Usage: bench_rig_quality CASES.json MODELS_DIR WORK_DIR [blender=blender]
 #include <tbb/parallel_for.h>
 
@@ -126,6 +127,8 @@ int main(int argc, char** argv) {
   const fs::path cases_file = argv[1], models = argv[2], work = argv[3];
   const std::string blender = argc > 4 ? argv[4] : "blender";
   const json doc = read_json_file(cases_file);
+  fs::create_directories(work);
+  std::ofstream jsonl(work / "rig.jsonl");
   std::printf("%-28s %-26s %9s %7s %7s %9s %8s %8s\n", "case", "method", "dominant", "gross", "L1", "cross-tri", "closed",
               "coverage");
   for (const auto& c : doc["cases"]) {
@@ -200,7 +203,7 @@ int main(int argc, char** argv) {
     for (auto& [method, row] : rows) {
       row["case"] = name;
       row["method"] = method;
-      std::fprintf(stderr, "%s\n", row.dump().c_str());
+      jsonl << row.dump() << "\n" << std::flush;
       if (!row.contains("scores")) {
         std::printf("%-28s %-26s %s\n", name.c_str(), method.c_str(), row.value("error", std::string("?")).c_str());
         continue;

@@ -105,8 +105,8 @@ PY
       # (on the fused surface, largest piece, x100: its best setting; x10; and on skelseg's own
       # mesh), all scored against the artist's weights by the same code. Not timed.
       "$build/bench_rig_quality" tests/data/rig_cases/cases.json "$(cd .. && pwd)/shared/external/models" "$work/rig" \
-        2> "$work/rig.jsonl"
-      cat "$work/rig.jsonl"
+        2> "$work/rig.log"
+      cat "$work/rig/rig.jsonl"
       ;;
     *) echo "unknown benchmark case: $c" >&2; exit 2 ;;
   esac
