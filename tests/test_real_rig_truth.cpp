@@ -12,10 +12,12 @@
 // (depth against the truth surface); the clicked nodes lie inside the limbs.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
+#include <tiny_gltf.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <cstdio>
 #include <map>
 
@@ -25,6 +27,7 @@
 #include "skelseg/io/load_frame.h"
 #include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/synth/read_model_pose.h"
+#include "skelseg/synth/read_rigged_model.h"
 #include "skelseg/synth/rigged_toy.h"
 #include "skelseg/synth/score_rig_against_truth.h"
 #include "skelseg/synth/synth_scan.h"
@@ -151,6 +154,84 @@ TEST(RealRigTruth, SameCaseSameBytesAnyThreadCount) {
     EXPECT_EQ(skelseg::testing::read_text(entry.path()), skelseg::testing::read_text(dir / "b" / rel)) << rel;
   }
   EXPECT_EQ(files, 2u * 24 + 5);  // depth + colour frames, scan, annotations, truth and its two side files
+}
+
+// A one-triangle .glb, skinned to one joint (weights as given) or, without a skin, a bare
+// mesh under no joint.
+void write_triangle_glb(const fs::path& path, bool skinned, float weight) {
+  tinygltf::Model m;
+  std::vector<unsigned char> bytes;
+  auto put = [&](const void* p, size_t n) {
+    const size_t at = bytes.size();
+    bytes.resize(at + (n + 3) / 4 * 4, 0);
+    std::memcpy(bytes.data() + at, p, n);
+    return at;
+  };
+  auto add = [&](size_t offset, size_t length, int component, int type, size_t count) {
+    tinygltf::BufferView v;
+    v.buffer = 0, v.byteOffset = offset, v.byteLength = length;
+    m.bufferViews.push_back(v);
+    tinygltf::Accessor a;
+    a.bufferView = int(m.bufferViews.size()) - 1, a.componentType = component, a.type = type, a.count = count;
+    m.accessors.push_back(a);
+    return int(m.accessors.size()) - 1;
+  };
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const uint16_t joints[12] = {0};
+  const float weights[12] = {weight, 0, 0, 0, weight, 0, 0, 0, weight, 0, 0, 0};
+  const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  prim.attributes["POSITION"] = add(put(positions, sizeof positions), sizeof positions, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 3);
+  m.accessors.back().minValues = {0, 0, 0}, m.accessors.back().maxValues = {1, 1, 0};
+  tinygltf::Node mesh_node;
+  mesh_node.name = "mesh";
+  mesh_node.mesh = 0;
+  if (skinned) {
+    prim.attributes["JOINTS_0"] = add(put(joints, sizeof joints), sizeof joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, 3);
+    prim.attributes["WEIGHTS_0"] = add(put(weights, sizeof weights), sizeof weights, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 3);
+    tinygltf::Skin skin;
+    skin.joints = {1};
+    skin.inverseBindMatrices = add(put(identity, sizeof identity), sizeof identity, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, 1);
+    m.skins.push_back(skin);
+    mesh_node.skin = 0;
+  }
+  tinygltf::Mesh mesh;
+  mesh.primitives.push_back(prim);
+  m.meshes.push_back(mesh);
+  tinygltf::Node joint;
+  joint.name = "joint";
+  m.nodes = {mesh_node, joint};
+  tinygltf::Scene scene;
+  scene.nodes = {0, 1};
+  m.scenes.push_back(scene);
+  m.defaultScene = 0;
+  tinygltf::Buffer buffer;
+  buffer.data = bytes;
+  m.buffers.push_back(buffer);
+  m.asset.version = "2.0";
+  tinygltf::TinyGLTF writer;
+  ASSERT_TRUE(writer.WriteGltfSceneToFile(&m, path.string(), true, true, false, true));
+}
+
+TEST(RealRigTruth, ModelsThatCannotBePosedNameTheFileAndTheField) {
+  ScratchDir dir("rig-bad-models");
+  write_triangle_glb(dir / "skinned.glb", true, 1.0f);
+  const RiggedModel ok = read_rigged_model(dir / "skinned.glb");
+  ASSERT_EQ(ok.triangles.size(), 1u);
+  EXPECT_EQ(ok.influences[0][0].node, ok.node_index("joint"));
+  EXPECT_NEAR(ok.influences[0][0].weight, 1.0, 1e-12);
+
+  write_triangle_glb(dir / "rigid.glb", false, 1.0f);
+  EXPECT_NE(skelseg::testing::error_of([&] { read_rigged_model(dir / "rigid.glb"); }).find("rigid.glb:/nodes/0: a mesh without a skin and under no joint"),
+            std::string::npos);
+  write_triangle_glb(dir / "weightless.glb", true, 0.0f);
+  EXPECT_NE(skelseg::testing::error_of([&] { read_rigged_model(dir / "weightless.glb"); }).find("weightless.glb:/meshes/0/primitives/0/attributes/WEIGHTS_0: vertex 0 has no weight"),
+            std::string::npos);
+  const std::string real = skelseg::testing::read_text(skelseg::testing::rig_cases().front().options.model_file);
+  skelseg::testing::write_text(dir / "truncated.glb", real.substr(0, real.size() / 2));
+  EXPECT_NE(skelseg::testing::error_of([&] { read_rigged_model(dir / "truncated.glb"); }).find("truncated.glb: not a readable .glb"),
+            std::string::npos);
 }
 
 TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
