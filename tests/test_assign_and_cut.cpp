@@ -4,6 +4,8 @@
 // that share a node are not, and cut masks agree on both sides of each face.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <set>
 
@@ -55,6 +57,39 @@ TEST(AssignBones, NearestBoneTiesToLowestAndUnreachable) {
   EXPECT_EQ(a.unreachable, 1);
   EXPECT_EQ(a.voxels_per_bone, (std::vector<int64_t>{1, 1, 1}));
   EXPECT_THROW(assign_bones({{1, 2}, {1}}), std::invalid_argument);
+}
+
+// The relative cost (assign_bones.h), on one voxel against given fields. (1) A thin limb
+// lying across a fat body, inside the body's hull: the voxel on the limb's axis is a seed
+// of both; plain distances tie and the deeper (body) shape wins, the relative cost gives it
+// to the limb (0 of its radii against 0.71 of the body's). (2) A fat part's skin 10 mm
+// outside its seeds beside a thin limb 3 mm away: plain distances give it to the limb, the
+// relative cost to the fat part ((30+10)/31 against (4+3)/5 of their radii).
+TEST(AssignBones, RelativeCostKeepsThinLimbsAndFatPartsSkin) {
+  VolumeGrid grid;
+  grid.dims = Eigen::Vector3i(1, 1, 1);
+  grid.voxel_size = 0.001;
+  const Eigen::Vector3d p(0.02, 0.015, 0);
+  grid.grid_to_world = Eigen::Translation3d(p - grid.voxel_center_world(0, 0, 0));
+  const SolidIndex index = make_solid_index(grid, std::vector<uint8_t>{1});
+  AssignOptions relative;
+  relative.relative_softening_m = 0.001;
+  const std::vector<BoneShape> across = {
+      BoneShape(Eigen::Vector3d::Zero(), 0.02, Eigen::Vector3d(0.04, 0, 0), 0.02),                     // body
+      BoneShape(Eigen::Vector3d(0, 0.015, 0), 0.004, Eigen::Vector3d(0.04, 0.015, 0), 0.004)};         // limb
+  const std::vector<std::vector<float>> seeds_of_both = {{0.0f}, {0.0f}};
+  EXPECT_EQ(assign_bones(seeds_of_both, &index, &across).bone, (std::vector<int32_t>{0}));
+  EXPECT_EQ(assign_bones(seeds_of_both, &index, &across, relative).bone, (std::vector<int32_t>{1}));
+  const std::vector<BoneShape> beside = {
+      BoneShape(Eigen::Vector3d(0, -0.04, 0), 0.03, Eigen::Vector3d(0.04, -0.04, 0), 0.03),            // fat part
+      BoneShape(Eigen::Vector3d(0, 0.022, 0), 0.004, Eigen::Vector3d(0.04, 0.022, 0), 0.004)};         // thin limb
+  const std::vector<std::vector<float>> skin = {{0.010f}, {0.003f}};
+  EXPECT_EQ(assign_bones(skin, &index, &beside).bone, (std::vector<int32_t>{1}));
+  EXPECT_EQ(assign_bones(skin, &index, &beside, relative).bone, (std::vector<int32_t>{0}));
+  // Unreached bones (infinite fields) never win; nothing reached: -1.
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(assign_bones({{inf}, {0.003f}}, &index, &beside, relative).bone, (std::vector<int32_t>{1}));
+  EXPECT_EQ(assign_bones({{inf}, {inf}}, &index, &beside, relative).bone, (std::vector<int32_t>{-1}));
 }
 
 // A thin branch (a tail) leaving a big body sphere: a voxel inside that sphere, 15 mm up
