@@ -266,10 +266,12 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 
 // The pipeline's rig on every case, scored. The floors are on the means over the eight
 // cases, a regression guard a few points under what the pipeline reaches today (means of
-// 2026-12-24 with the relative cost of segment/assign_bones.h: dominant 0.707, gross errors
-// 0.059, L1 0.565; with plain distances 0.697, 0.081, 0.593), far from issue 23's targets
-// (gross errors at most 1% on every case, dominant accuracy 0.03 above Blender's bone
-// heat, L1 at most 0.35): `bash bench/run.sh rig` prints both side by side.
+// 2026-12-24 with the harmonic weights of skin/harmonic_bone_weights.h: dominant 0.754,
+// gross errors 0.046, L1 0.501; with the paper's geodesic falloff 0.707, 0.059, 0.565),
+// far from issue 23's targets (gross errors at most 1% on every case, dominant accuracy
+// 0.03 above Blender's bone heat, L1 at most 0.35): `bash bench/run.sh rig` prints both
+// side by side. SKELSEG_DUMP=DIR writes per case each vertex (model frame) with its
+// verdict (1 right, 2 wrong, 3 gross) and bone, for a look at where the errors sit.
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   double sum_dominant = 0, sum_gross = 0, sum_l1 = 0;
   int cases = 0;
@@ -311,6 +313,14 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
                 (long long)r.vertices, r.dominant_accuracy, r.gross_errors, r.weight_l1, (long long)r.cross_part_triangles,
                 r.closed_parts, r.parts, r.coverage, (long long)r.off_surface);
     EXPECT_GT(r.coverage, 0.97) << c.name;  // the rig covers the whole character
+    if (const char* dump = std::getenv("SKELSEG_DUMP")) {  // diagnosis: per vertex (model frame) its verdict
+      std::FILE* f = std::fopen((std::string(dump) + "/" + c.name + ".txt").c_str(), "w");
+      ASSERT_TRUE(f) << dump;
+      for (size_t v = 0; v < rig.mesh.positions.size(); ++v)
+        std::fprintf(f, "%.4f %.4f %.4f %d %d\n", rig.mesh.positions[v].x(), rig.mesh.positions[v].y(),
+                     rig.mesh.positions[v].z(), int(r.verdict[v]), int(rig.mesh.bone[v]));
+      std::fclose(f);
+    }
     if (std::getenv("SKELSEG_GROSS")) {  // diagnosis: the commonest gross errors
       std::vector<std::pair<int64_t, std::pair<int, int>>> worst;
       for (const auto& [nodes, count] : r.gross_by_nodes) worst.push_back({count, nodes});
@@ -329,9 +339,9 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   ASSERT_GE(cases, 8);
   std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,
               sum_gross / cases, sum_l1 / cases);
-  EXPECT_GE(sum_dominant / cases, 0.68);
-  EXPECT_LE(sum_gross / cases, 0.075);
-  EXPECT_LE(sum_l1 / cases, 0.59);
+  EXPECT_GE(sum_dominant / cases, 0.73);
+  EXPECT_LE(sum_gross / cases, 0.06);
+  EXPECT_LE(sum_l1 / cases, 0.53);
 }
 
 }  // namespace

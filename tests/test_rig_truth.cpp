@@ -171,14 +171,14 @@ TEST_P(RigTruth, WeightsFollowTheTruthAndRealReadersAgree) {
   const std::string toy = GetParam();
   ScratchDir dir("rig-" + toy);
   const RigRun run = rig_of_synth(toy, dir.path());
-  // Floors under what the pipeline reaches today (dominant joint humanoid 80.5%, quadruped
-  // 73.0% since assign_bones.h's relative cost, 2026-12-24; 80.2% and 70.5% before; deep
-  // limb 68.2%, 70.9%; 68.5%, 69.6% before); issue 5 asks 95% dominant joints and 0.9 on the limb for every deep
-  // limb vertex. The losses: the bone labels behind the weights
-  // (tests/test_mesh_truth.cpp, about 80%), and the generator's pelvis sphere (3.5 cm,
-  // wider than the body around it) that seeds the pelvis bones inside the thighs, so mid
-  // thigh vertices go to the pelvis joint (SKELSEG_DEEP=1 prints the failing groups).
-  check_truth(run, toy == "humanoid" ? 0.795 : 0.70, 0.68);
+  // Floors under what the pipeline reaches today (2026-12-24, harmonic weights,
+  // skin/harmonic_bone_weights.h: dominant joint humanoid 85.4%, quadruped 70.2%; deep limb
+  // 87.0%, 85.5%. With the paper's geodesic falloff they were 80.5%, 73.0%; 68.2%, 70.9%:
+  // the quadruped's dominant joints lost 2.8 points to the toys' nearest-primitive
+  // convention, which the artists' rigs of tests/test_real_rig_truth.cpp do not share);
+  // issue 5 asks 95% dominant joints and 0.9 on the limb for every deep limb vertex.
+  // SKELSEG_DEEP=1 prints the failing groups.
+  check_truth(run, toy == "humanoid" ? 0.84 : 0.69, 0.84);
 
   const fs::path glb = dir / (run.rig.name + ".glb"), fbx = dir / (run.rig.name + ".fbx");
   write_gltf(run.rig, glb.string());

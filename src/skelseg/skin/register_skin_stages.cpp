@@ -10,9 +10,35 @@
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
+#include "skelseg/core/log.h"
+#include "skelseg/skeleton/bone_shape_of.h"
+#include "skelseg/skin/bone_weight_seeds.h"
+#include "skelseg/skin/depth_conductance.h"
+#include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/skin_weights.h"
 
 namespace skelseg {
+
+std::string ArtifactTraits<BoneWeights>::serialize(const BoneWeights& weights) {
+  ByteWriter w("SKBWGT01");
+  const size_t voxels = weights.weight.empty() ? 0 : weights.weight[0].size();
+  w.reserve(4096 + weights.weight.size() * voxels * sizeof(float));
+  w.json({{"bones", weights.bones}, {"voxels", voxels}});
+  for (const auto& b : weights.weight) w.array(b);
+  return w.take();
+}
+
+BoneWeights ArtifactTraits<BoneWeights>::deserialize(const std::string& bytes) {
+  ByteReader r(bytes, "SKBWGT01", "cache");
+  nlohmann::json h = r.json();
+  BoneWeights weights;
+  weights.bones = h.at("bones").get<std::vector<std::string>>();
+  const size_t voxels = int_of<size_t>(h.at("voxels"));
+  if (voxels > 0)
+    for (size_t b = 0; b < weights.bones.size(); ++b) weights.weight.push_back(r.array<float>(voxels));
+  r.finish();
+  return weights;
+}
 
 std::string ArtifactTraits<Rig>::serialize(const Rig& rig) {
   ByteWriter w("SKRIG001");
@@ -69,16 +95,80 @@ std::vector<RigJoint> joints_of(const Skeleton3d& skeleton, const Eigen::Isometr
 
 }  // namespace
 
+namespace {
+
+std::string skin_method(const nlohmann::json& o) {
+  const std::string method = JsonRef(o, "config", "/skin")["method"].string();
+  if (method != "harmonic" && method != "geodesic")
+    JsonRef(o, "config", "/skin")["method"].fail("expected \"harmonic\" or \"geodesic\"");
+  return method;
+}
+
+}  // namespace
+
 void register_skin_stages(StageRegistry& registry) {
+  registry.add_type<BoneWeights>();
   registry.add_type<Rig>();
+  {
+    Stage s;
+    s.name = "bone_weights";
+    s.version = 1;
+    s.options_section = "skin";
+    s.default_options = {{"method", "harmonic"},
+                         {"seed_scale", BoneWeightSeedOptions{}.scale},
+                         {"seed_trim", BoneWeightSeedOptions{}.trim},
+                         {"depth_exponent", kDefaultDepthExponent}};
+    s.inputs = {{"index", artifact_type<SolidIndex>()},
+                {"segment", artifact_type<Segmentation>()},
+                {"skeleton", artifact_type<Skeleton3d>()}};
+    s.output_type = artifact_type<BoneWeights>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      JsonRef j(o, "config", "/skin");
+      const std::string method = skin_method(o);
+      BoneWeightSeedOptions seed_options;
+      seed_options.scale = j["seed_scale"].number();
+      if (!(seed_options.scale > 0 && seed_options.scale <= 1)) j["seed_scale"].fail("expected a number in (0, 1]");
+      seed_options.trim = j["seed_trim"].number();
+      if (!(seed_options.trim >= 0 && seed_options.trim < 0.5)) j["seed_trim"].fail("expected a number in [0, 0.5)");
+      const double exponent = j["depth_exponent"].number();
+      if (!(exponent >= 0 && exponent <= 16)) j["depth_exponent"].fail("expected a number in [0, 16]");
+      const SolidIndex& index = in.value<SolidIndex>("index");
+      const Segmentation& segment = in.value<Segmentation>("segment");
+      const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
+      BoneWeights out;
+      const auto bones = skeleton.tree.bones();
+      for (const auto& b : bones) out.bones.push_back(skeleton.tree.bone_name(b));
+      if (method == "geodesic") return StageResult{make_artifact(std::move(out)), nlohmann::json{{"bones", 0}}};
+      std::vector<int> children(size_t(skeleton.tree.size()), 0);
+      for (int p : skeleton.tree.parent)
+        if (p >= 0) ++children[size_t(p)];
+      std::vector<std::vector<int32_t>> seeds;
+      for (const auto& b : bones)
+        seeds.push_back(bone_weight_seeds(index, bone_shape_of(skeleton, b), children[size_t(b.second)] == 0, seed_options).voxels);
+      HarmonicWeights harmonic = harmonic_bone_weights(index, seeds, depth_conductance(index, exponent), segment.cut_mask);
+      out.weight = std::move(harmonic.weight);
+      int64_t reached = 0;
+      for (uint8_t r : harmonic.reached) reached += r;
+      const int most = harmonic.iterations.empty() ? 0 : *std::max_element(harmonic.iterations.begin(), harmonic.iterations.end());
+      const double worst = harmonic.residual.empty() ? 0 : *std::max_element(harmonic.residual.begin(), harmonic.residual.end());
+      if (worst > HarmonicOptions{}.tolerance)
+        log_warn("bone_weights_unconverged", "the harmonic weights stopped before converging",
+                 {{"worst_residual", worst}, {"iterations", most}});
+      nlohmann::json counts = {{"bones", out.weight.size()}, {"reached_voxels", reached},
+                               {"most_iterations", most}, {"worst_residual", worst}};
+      return StageResult{make_artifact(std::move(out)), counts};
+    };
+    registry.add(std::move(s));
+  }
   Stage s;
   s.name = "skin_weights";
-  s.version = 1;
+  s.version = 2;  // 2: method harmonic (the bone_weights stage's)
   s.options_section = "skin";
-  s.default_options = {{"falloff", SkinOptions{}.falloff}, {"max_influences", SkinOptions{}.max_influences}};
+  s.default_options = {{"method", "harmonic"}, {"falloff", SkinOptions{}.falloff}, {"max_influences", SkinOptions{}.max_influences}};
   s.inputs = {{"mesh", artifact_type<Mesh>()},
               {"index", artifact_type<SolidIndex>()},
               {"distance", collection_type(artifact_type<BoneField>())},
+              {"weights", artifact_type<BoneWeights>()},
               {"skeleton", artifact_type<Skeleton3d>()},
               {"frame", artifact_type<ModelFrame>()}};
   s.output_type = artifact_type<Rig>();
@@ -87,15 +177,24 @@ void register_skin_stages(StageRegistry& registry) {
     SkinOptions options;
     options.falloff = j["falloff"].number();
     options.max_influences = int(j["max_influences"].integer_in(1, kMaxSkinInfluences));
+    const std::string method = skin_method(o);
     const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
     const Eigen::Isometry3d& world_to_model = in.value<ModelFrame>("frame").world_to_model;
     const CollectionArtifact& fields = in.collection("distance");
-    std::vector<const std::vector<float>*> distance;
-    for (const auto& bone : skeleton.tree.bones())
-      distance.push_back(&fields.value<BoneField>(skeleton.tree.bone_name(bone)).distance);
+    const BoneWeights& weights = in.value<BoneWeights>("weights");
     Rig rig;
     rig.mesh = in.value<Mesh>("mesh");
-    rig.skin = skin_weights(rig.mesh, in.value<SolidIndex>("index"), distance, skeleton.tree, world_to_model, options);
+    if (method == "harmonic") {
+      if (weights.weight.size() != skeleton.tree.bones().size())
+        throw InternalError("skin_weights: the bone weights hold " + std::to_string(weights.weight.size()) +
+                            " bones (method geodesic?) for " + std::to_string(skeleton.tree.bones().size()));
+      rig.skin = skin_weights_from_bone_weights(rig.mesh, in.value<SolidIndex>("index"), weights.weight, skeleton.tree, options);
+    } else {
+      std::vector<const std::vector<float>*> distance;
+      for (const auto& bone : skeleton.tree.bones())
+        distance.push_back(&fields.value<BoneField>(skeleton.tree.bone_name(bone)).distance);
+      rig.skin = skin_weights(rig.mesh, in.value<SolidIndex>("index"), distance, skeleton.tree, world_to_model, options);
+    }
     std::vector<int> joint_of_node;
     rig.joints = joints_of(skeleton, world_to_model, joint_of_node);
     for (auto& slots : rig.skin.joints)

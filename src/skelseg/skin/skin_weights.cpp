@@ -59,6 +59,41 @@ std::string describe_vertex(const Mesh& mesh, size_t v) {
   return buf;
 }
 
+// Bone weights (candidates[i] weighs weight[i], summing to total) into the parent node's
+// joint of each bone (bones leaving one node add up), the strongest max_influences kept.
+void fold_into_joints(const std::vector<int>& candidates, const std::vector<double>& weight, double total,
+                      const std::vector<std::pair<int, int>>& bones, const SkinOptions& options, size_t v,
+                      SkinWeights& out) {
+  std::vector<std::pair<double, int>> per_joint;  // (weight, joint)
+  // Into the parent node's joint; bones leaving one node add up.
+  per_joint.clear();
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (weight[i] <= 0) continue;
+    const int joint = bones[candidates[i]].first;
+    auto it = std::find_if(per_joint.begin(), per_joint.end(),
+                           [&](const auto& e) { return e.second == joint; });
+    if (it == per_joint.end())
+      per_joint.emplace_back(weight[i] / total, joint);
+    else
+      it->first += weight[i] / total;
+  }
+  std::sort(per_joint.begin(), per_joint.end(), [](const auto& x, const auto& y) {
+    return x.first != y.first ? x.first > y.first : x.second < y.second;
+  });
+  const size_t kept = std::min(per_joint.size(), size_t(options.max_influences));
+  double kept_total = 0;
+  for (size_t i = 0; i < kept; ++i) kept_total += per_joint[i].first;
+  // Renormalise in double, then make the float32 sum exact by giving the rounding
+  // remainder to the largest weight (glTF validators check the float sum).
+  float sum_rest = 0.f;
+  for (size_t i = 0; i < kept; ++i) {
+    out.joints[v][i] = uint16_t(per_joint[i].second);
+    out.weights[v][i] = float(per_joint[i].first / kept_total);
+    if (i > 0) sum_rest += out.weights[v][i];
+  }
+  out.weights[v][0] = 1.0f - sum_rest;
+}
+
 }  // namespace
 
 SkinWeights skin_weights(const Mesh& mesh, const SolidIndex& index,
@@ -103,7 +138,6 @@ SkinWeights skin_weights(const Mesh& mesh, const SolidIndex& index,
                     [&](const tbb::blocked_range<size_t>& r) {
     std::vector<int> candidates;
     std::vector<double> weight;
-    std::vector<std::pair<double, int>> per_joint;  // (weight, joint)
     for (size_t v = r.begin(); v != r.end(); ++v) {
       const int32_t b = mesh.bone[v];
       const int32_t s = mesh.solid_voxel[v];
@@ -137,33 +171,60 @@ SkinWeights skin_weights(const Mesh& mesh, const SolidIndex& index,
                          ": neither its bone " + tree.bone_name(bones[b]) +
                          " nor an adjacent bone reaches its voxel");
 
-      // Into the parent node's joint; bones leaving one node add up.
-      per_joint.clear();
-      for (size_t i = 0; i < candidates.size(); ++i) {
-        if (weight[i] <= 0) continue;
-        const int joint = bones[candidates[i]].first;
-        auto it = std::find_if(per_joint.begin(), per_joint.end(),
-                               [&](const auto& e) { return e.second == joint; });
-        if (it == per_joint.end())
-          per_joint.emplace_back(weight[i] / total, joint);
-        else
-          it->first += weight[i] / total;
+      fold_into_joints(candidates, weight, total, bones, options, v, out);
+    }
+  }, tbb::simple_partitioner());
+  return out;
+}
+
+}  // namespace skelseg
+
+namespace skelseg {
+
+SkinWeights skin_weights_from_bone_weights(const Mesh& mesh, const SolidIndex& index,
+                                           const std::vector<std::vector<float>>& bone_weight,
+                                           const SkeletonTree& tree, const SkinOptions& options) {
+  std::vector<const std::vector<float>*> fields;
+  for (const auto& w : bone_weight) fields.push_back(&w);
+  check_inputs(mesh, index, fields, tree, options);
+  const auto bones = tree.bones();
+  const size_t n = mesh.vertex_count();
+  for (size_t v = 0; v < n; ++v) {
+    const int32_t b = mesh.bone[v];
+    const int32_t s = mesh.solid_voxel[v];
+    if (s < 0 || s >= index.size())
+      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has no solid voxel (id " +
+                          std::to_string(s) + ")");
+    if (b < 0)
+      throw InputError("skeleton", "", describe_vertex(mesh, v) +
+                       " lies in a part of the solid that no bone's seeds reach");
+    if (size_t(b) >= bones.size())
+      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has bone " + std::to_string(b) + " of " +
+                          std::to_string(bones.size()));
+  }
+  SkinWeights out;
+  out.joints.assign(n, {0, 0, 0, 0});
+  out.weights.assign(n, {0.f, 0.f, 0.f, 0.f});
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t(options.grain)),
+                    [&](const tbb::blocked_range<size_t>& r) {
+    std::vector<int> candidates;
+    std::vector<double> weight;
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      const int32_t b = mesh.bone[v];
+      const int32_t s = mesh.solid_voxel[v];
+      candidates.clear();
+      weight.clear();
+      double total = 0;
+      for (size_t c = 0; c < bones.size(); ++c) {
+        const float w = bone_weight[c][size_t(s)];
+        if (w > 0) candidates.push_back(int(c)), weight.push_back(w), total += w;
       }
-      std::sort(per_joint.begin(), per_joint.end(), [](const auto& x, const auto& y) {
-        return x.first != y.first ? x.first > y.first : x.second < y.second;
-      });
-      const size_t kept = std::min(per_joint.size(), size_t(options.max_influences));
-      double kept_total = 0;
-      for (size_t i = 0; i < kept; ++i) kept_total += per_joint[i].first;
-      // Renormalise in double, then make the float32 sum exact by giving the rounding
-      // remainder to the largest weight (glTF validators check the float sum).
-      float sum_rest = 0.f;
-      for (size_t i = 0; i < kept; ++i) {
-        out.joints[v][i] = uint16_t(per_joint[i].second);
-        out.weights[v][i] = float(per_joint[i].first / kept_total);
-        if (i > 0) sum_rest += out.weights[v][i];
+      if (!(total > 0)) {  // no seed reaches its voxel through uncut faces: all to its own bone
+        candidates.assign(1, b);
+        weight.assign(1, 1.0);
+        total = 1.0;
       }
-      out.weights[v][0] = 1.0f - sum_rest;
+      fold_into_joints(candidates, weight, total, bones, options, v, out);
     }
   }, tbb::simple_partitioner());
   return out;

@@ -52,6 +52,18 @@ SkinWeights skin_weights(const Mesh& mesh, const SolidIndex& index,
                          const SkeletonTree& tree, const Eigen::Isometry3d& world_to_model,
                          const SkinOptions& options = {});
 
+// The same joints from per-bone weights over the solid (harmonic_bone_weights.h, solved
+// with the cut faces insulated, so a bone across a cut weighs nothing there): each bone
+// weighs its weight at the vertex's solid voxel, normalised (all on the vertex's own bone
+// where none reaches the voxel), folded into joints as above. Every bone is a candidate,
+// not only the vertex's bone and its neighbours: the segmentation's label is often wrong
+// where the weights are right (measured on the eight real-rig cases, means of dominant
+// joint, gross errors, weight L1: own and adjacent bones 0.749 / 0.063 / 0.512, bones up
+// to 2 hops away 0.747 / 0.060 / 0.496, every bone 0.763 / 0.045 / 0.473).
+SkinWeights skin_weights_from_bone_weights(const Mesh& mesh, const SolidIndex& index,
+                                           const std::vector<std::vector<float>>& bone_weight,
+                                           const SkeletonTree& tree, const SkinOptions& options = {});
+
 // The bones adjacent to each bone (sharing its parent or child node), bone itself
 // excluded, in increasing bone order.
 std::vector<std::vector<int>> adjacent_bones(const SkeletonTree& tree);

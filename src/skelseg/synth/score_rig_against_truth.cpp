@@ -51,6 +51,7 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
   const auto hops = node_hops(truth.model.tree);
   const size_t nv = positions.size();
   std::vector<int> truth_node(nv, -1);
+  std::vector<uint8_t> verdict(nv, 0);
 
   const VertexTally tally = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, nv, 256), VertexTally{},
@@ -78,6 +79,7 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
             for (int k = 0; k < n_nodes && gross; ++k)
               if (want[size_t(k)] >= o.gross_min_weight && hops[size_t(my_node)][size_t(k)] < o.gross_hops) gross = false;
           t.gross += gross;
+          verdict[v] = gross ? 3 : my_node == want_node ? 1 : 2;
           if (gross) ++t.gross_by_nodes[{my_node, want_node}];
           double l1 = 0;
           for (int k = 0; k < n_nodes; ++k) l1 += std::abs(double(mine[size_t(k)]) - double(want[size_t(k)]));
@@ -101,6 +103,7 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
   s.gross_errors = double(tally.gross) / scored;
   s.weight_l1 = tally.l1 / scored;
   s.gross_by_nodes = tally.gross_by_nodes;
+  s.verdict = std::move(verdict);
 
   // Cross-part triangles.
   std::set<std::pair<int, int>> natural(truth.model.rigged->natural_contacts.begin(),

@@ -58,6 +58,8 @@ struct RigScores {
   double coverage = 0;  // 0..1
   // Gross errors by (the vertex's heaviest node, the truth's heaviest node), for diagnosis.
   std::map<std::pair<int, int>, int64_t> gross_by_nodes;
+  // Per vertex: 0 not scored (far), 1 dominant right, 2 wrong but not gross, 3 gross.
+  std::vector<uint8_t> verdict;
 };
 
 using NodeWeights = std::vector<std::pair<int, float>>;  // (truth node index, weight)

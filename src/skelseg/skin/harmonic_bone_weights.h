@@ -1,0 +1,55 @@
+// Each bone's harmonic weight over the solid (bone heat solved in the voxels, after Baran
+// and Popovic 2007): per bone b, the function w_b that is harmonic in the solid's free
+// voxels (the discrete Laplace equation on the 6-neighbour graph, insulated at the solid's
+// surface and across cut faces), 1 on b's seeds and 0 on every other bone's seeds. A
+// voxel seeded by k bones at once (inside a node sphere the bones leaving that node share)
+// holds 1/k for each of them. The weights of all bones then sum to 1 at every voxel a
+// seed reaches (the sum is harmonic with boundary value 1 everywhere).
+//
+// Why (measured on artist rigs, ../shared/DESIGN.md "Algorithm notes"): geodesic fields
+// hand a whole limb to whatever bone is nearest through a contact; a harmonic weight falls
+// off with how much of the solid connects a voxel to each bone, so a forearm lying on a
+// belly stays with its own seeds, which fill its core, and blends only near its joints.
+//
+// In : the solid index; per bone its seeds (solid ids, any order, duplicates ignored);
+//      optionally a per-solid-voxel conductance (> 0; an edge conducts the harmonic mean
+//      of its two voxels': empty = 1 everywhere) and a per-voxel cut mask (bit d = the
+//      face towards neighbour d is insulated; empty = none); options.
+// Out: HarmonicWeights: weight[b][s] in [0, 1] per bone b and solid id s; reached[s] = 1
+//      where some seed reaches s through uncut faces (elsewhere every weight is 0);
+//      iterations and residual of each bone's solve.
+// Solve: conjugate gradients with a Jacobi preconditioner on the free voxels, one bone
+//      per TBB task (the matrix is the same for every bone; only the right-hand side,
+//      from the seeds, differs), from 0 until the residual's 2-norm falls below
+//      `tolerance` times that of the right-hand side or `max_iterations` pass.
+// Deterministic: each bone's solve is serial and independent of the scheduling.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "skelseg/distance/solid_index.h"
+
+namespace skelseg {
+
+struct HarmonicOptions {
+  // Relative residual at which a bone's solve stops. Default 1e-4 (weights good to about
+  // 1e-3, far below the blends that matter).
+  double tolerance = 1e-4;
+  // Iterations per bone at most. Default 4000 (a 265k-voxel toy needs a few hundred).
+  int max_iterations = 4000;
+};
+
+struct HarmonicWeights {
+  std::vector<std::vector<float>> weight;  // per bone, per solid id
+  std::vector<uint8_t> reached;            // per solid id
+  std::vector<int> iterations;             // per bone
+  std::vector<double> residual;            // per bone: final relative residual
+};
+
+HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector<std::vector<int32_t>>& seeds,
+                                      const std::vector<float>& conductance = {},
+                                      const std::vector<uint8_t>& cut_mask = {},
+                                      const HarmonicOptions& options = {});
+
+}  // namespace skelseg
