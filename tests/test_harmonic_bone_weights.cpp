@@ -12,6 +12,7 @@
 #include "skelseg/skin/bone_weight_seeds.h"
 #include "skelseg/skin/depth_conductance.h"
 #include "skelseg/skin/harmonic_bone_weights.h"
+#include "skelseg/skin/weigh_by_bone_radius.h"
 
 namespace {
 
@@ -150,6 +151,34 @@ TEST(BoneWeightSeeds, TheCoreIsThinnerAndStopsShortOfAJointButNotOfALeaf) {
     // Off the child end too (44.5 + 3.5 = 48 mm: voxel 47), unless it is a leaf (54 mm: 53).
     EXPECT_EQ(hi, leaf ? 53 : 47);
   }
+}
+
+TEST(WeighByBoneRadius, SkinFarOutsideAThinBonesTubeGoesToTheFatBoneItIsInside) {
+  // A thin bone (radius 2 mm) along x at y = 2.5 mm and a fat one (radius 20 mm) along x
+  // at y = 20.5 mm; voxel centres at 0.5 mm + i.
+  const VolumeGrid g = make_grid(40, 40, 3, 0.001);
+  const SolidIndex index = make_solid_index(g, make_mask(g, [](int, int, int) { return true; }));
+  const std::vector<BoneShape> judged = {
+      BoneShape(Eigen::Vector3d(0.0, 0.0025, 0.0015), 0.002, Eigen::Vector3d(0.04, 0.0025, 0.0015), 0.002),
+      BoneShape(Eigen::Vector3d(0.0, 0.0205, 0.0015), 0.02, Eigen::Vector3d(0.04, 0.0205, 0.0015), 0.02)};
+  std::vector<std::vector<float>> w(2, std::vector<float>(size_t(index.size()), 0.5f));
+  const int32_t lone = index.find(5, 39, 0);
+  w[0][size_t(lone)] = 0.f, w[1][size_t(lone)] = 1.f;  // a voxel only the fat bone weighs
+  const std::vector<std::vector<float>> before = w;
+  weigh_by_bone_radius(w, index, judged, 2.0);
+  for (int32_t v = 0; v < index.size(); ++v) EXPECT_NEAR(w[0][size_t(v)] + w[1][size_t(v)], 1.0, 1e-6);
+  // On the thin bone's axis, inside both tubes: unchanged.
+  EXPECT_FLOAT_EQ(w[0][size_t(index.find(10, 2, 1))], 0.5f);
+  // 12 mm off the thin bone's axis (4 of its softened radii, 3 outside), 6 mm off the fat
+  // one's: the thin bone keeps exp(-(3 / 2)^2) of its share.
+  const double kept = std::exp(-1.5 * 1.5);
+  EXPECT_NEAR(w[0][size_t(index.find(10, 14, 1))], kept / (1 + kept), 1e-4);
+  // Zero stays zero.
+  EXPECT_EQ(w[0][size_t(lone)], 0.f);
+  EXPECT_EQ(w[1][size_t(lone)], 1.f);
+  EXPECT_THROW(weigh_by_bone_radius(w, index, judged, 0.0), std::invalid_argument);
+  EXPECT_THROW(weigh_by_bone_radius(w, index, {judged[0]}, 2.0), std::invalid_argument);
+  (void)before;
 }
 
 TEST(DepthConductance, GrowsInwardsFromTheSurface) {

@@ -266,12 +266,14 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 
 // The pipeline's rig on every case, scored. The floors are on the means over the eight
 // cases, a regression guard a few points under what the pipeline reaches today (means of
-// 2026-12-24 with the harmonic weights of skin/harmonic_bone_weights.h: dominant 0.754,
-// gross errors 0.046, L1 0.501; with the paper's geodesic falloff 0.707, 0.059, 0.565),
+// 2026-12-24 with the harmonic weights of skin/harmonic_bone_weights.h and the radius
+// prior of skin/weigh_by_bone_radius.h: dominant 0.768, gross errors 0.041, L1 0.473;
+// with the paper's geodesic falloff 0.707, 0.059, 0.565),
 // far from issue 23's targets (gross errors at most 1% on every case, dominant accuracy
 // 0.03 above Blender's bone heat, L1 at most 0.35): `bash bench/run.sh rig` prints both
 // side by side. SKELSEG_DUMP=DIR writes per case each vertex (model frame) with its
-// verdict (1 right, 2 wrong, 3 gross) and bone, for a look at where the errors sit.
+// verdict (1 right, 2 wrong, 3 gross), bone, heaviest node and the truth's heaviest node,
+// for a look at where the errors sit.
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   double sum_dominant = 0, sum_gross = 0, sum_l1 = 0;
   int cases = 0;
@@ -317,8 +319,9 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
       std::FILE* f = std::fopen((std::string(dump) + "/" + c.name + ".txt").c_str(), "w");
       ASSERT_TRUE(f) << dump;
       for (size_t v = 0; v < rig.mesh.positions.size(); ++v)
-        std::fprintf(f, "%.4f %.4f %.4f %d %d\n", rig.mesh.positions[v].x(), rig.mesh.positions[v].y(),
-                     rig.mesh.positions[v].z(), int(r.verdict[v]), int(rig.mesh.bone[v]));
+        std::fprintf(f, "%.4f %.4f %.4f %d %d %d %d\n", rig.mesh.positions[v].x(), rig.mesh.positions[v].y(),
+                     rig.mesh.positions[v].z(), int(r.verdict[v]), int(rig.mesh.bone[v]),
+                     node_of_joint[rig.skin.joints[v][0]], r.truth_dominant[v]);
       std::fclose(f);
     }
     if (std::getenv("SKELSEG_GROSS")) {  // diagnosis: the commonest gross errors
@@ -339,9 +342,9 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   ASSERT_GE(cases, 8);
   std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,
               sum_gross / cases, sum_l1 / cases);
-  EXPECT_GE(sum_dominant / cases, 0.73);
-  EXPECT_LE(sum_gross / cases, 0.06);
-  EXPECT_LE(sum_l1 / cases, 0.53);
+  EXPECT_GE(sum_dominant / cases, 0.745);
+  EXPECT_LE(sum_gross / cases, 0.055);
+  EXPECT_LE(sum_l1 / cases, 0.50);
 }
 
 }  // namespace

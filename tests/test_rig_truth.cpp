@@ -172,9 +172,9 @@ TEST_P(RigTruth, WeightsFollowTheTruthAndRealReadersAgree) {
   ScratchDir dir("rig-" + toy);
   const RigRun run = rig_of_synth(toy, dir.path());
   // Floors under what the pipeline reaches today (2026-12-24, harmonic weights,
-  // skin/harmonic_bone_weights.h: dominant joint humanoid 85.4%, quadruped 70.2%; deep limb
+  // skin/harmonic_bone_weights.h: dominant joint humanoid 85.4%, quadruped 70.7%; deep limb
   // 87.0%, 85.5%. With the paper's geodesic falloff they were 80.5%, 73.0%; 68.2%, 70.9%:
-  // the quadruped's dominant joints lost 2.8 points to the toys' nearest-primitive
+  // the quadruped's dominant joints lost 2.3 points to the toys' nearest-primitive
   // convention, which the artists' rigs of tests/test_real_rig_truth.cpp do not share);
   // issue 5 asks 95% dominant joints and 0.9 on the limb for every deep limb vertex.
   // SKELSEG_DEEP=1 prints the failing groups.

@@ -11,11 +11,13 @@
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/core/log.h"
+#include "skelseg/segment/assign_bones.h"
 #include "skelseg/skeleton/bone_shape_of.h"
 #include "skelseg/skin/bone_weight_seeds.h"
 #include "skelseg/skin/depth_conductance.h"
 #include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/skin_weights.h"
+#include "skelseg/skin/weigh_by_bone_radius.h"
 
 namespace skelseg {
 
@@ -117,7 +119,8 @@ void register_skin_stages(StageRegistry& registry) {
     s.default_options = {{"method", "harmonic"},
                          {"seed_scale", BoneWeightSeedOptions{}.scale},
                          {"seed_trim", BoneWeightSeedOptions{}.trim},
-                         {"depth_exponent", kDefaultDepthExponent}};
+                         {"depth_exponent", kDefaultDepthExponent},
+                         {"radius_falloff", kDefaultRadiusFalloff}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
                 {"segment", artifact_type<Segmentation>()},
                 {"skeleton", artifact_type<Skeleton3d>()}};
@@ -132,6 +135,8 @@ void register_skin_stages(StageRegistry& registry) {
       if (!(seed_options.trim >= 0 && seed_options.trim < 0.5)) j["seed_trim"].fail("expected a number in [0, 0.5)");
       const double exponent = j["depth_exponent"].number();
       if (!(exponent >= 0 && exponent <= 16)) j["depth_exponent"].fail("expected a number in [0, 16]");
+      const double radius_falloff = j["radius_falloff"].number();
+      if (!(radius_falloff >= 0 && radius_falloff <= 100)) j["radius_falloff"].fail("expected a number in [0, 100] (0: off)");
       const SolidIndex& index = in.value<SolidIndex>("index");
       const Segmentation& segment = in.value<Segmentation>("segment");
       const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
@@ -147,6 +152,11 @@ void register_skin_stages(StageRegistry& registry) {
         seeds.push_back(bone_weight_seeds(index, bone_shape_of(skeleton, b), children[size_t(b.second)] == 0, seed_options).voxels);
       HarmonicWeights harmonic = harmonic_bone_weights(index, seeds, depth_conductance(index, exponent), segment.cut_mask);
       out.weight = std::move(harmonic.weight);
+      if (radius_falloff > 0) {
+        std::vector<BoneShape> judged;
+        for (const auto& b : bones) judged.push_back(judged_bone_shape(bone_shape_of(skeleton, b)));
+        weigh_by_bone_radius(out.weight, index, judged, radius_falloff);
+      }
       int64_t reached = 0;
       for (uint8_t r : harmonic.reached) reached += r;
       const int most = harmonic.iterations.empty() ? 0 : *std::max_element(harmonic.iterations.begin(), harmonic.iterations.end());

@@ -1,11 +1,12 @@
 // The skinning stages, the BoneWeights and Rig artifacts.
 //
 //   bone_weights  (index, segment, skeleton) -> BoneWeights
-//     options section "skin": method, seed_scale, seed_trim, depth_exponent. Method
-//     "harmonic" (the default): each bone's harmonic weight over the solid
-//     (harmonic_bone_weights.h), held at 1 on its core (bone_weight_seeds.h) and 0 on the
-//     other bones' cores, conducting by depth (depth_conductance.h), insulated across the
-//     segmentation's cut faces so that no weight blends across a cut. Method "geodesic"
+//     options section "skin": method, seed_scale, seed_trim, depth_exponent,
+//     radius_falloff. Method "harmonic" (the default): each bone's harmonic weight over
+//     the solid (harmonic_bone_weights.h), held at 1 on its core (bone_weight_seeds.h) and
+//     0 on the other bones' cores, conducting by depth (depth_conductance.h), insulated
+//     across the segmentation's cut faces so that no weight blends across a cut, then
+//     weighed by each bone's radius (weigh_by_bone_radius.h). Method "geodesic"
 //     (paper 5.3, the baseline): no weights (the skinning reads the distance fields).
 //     Counts: free_voxels, most_iterations, worst_residual.
 //   skin_weights  (mesh, index, distance[bone], weights, skeleton, frame) -> Rig

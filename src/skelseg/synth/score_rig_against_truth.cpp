@@ -104,6 +104,7 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
   s.weight_l1 = tally.l1 / scored;
   s.gross_by_nodes = tally.gross_by_nodes;
   s.verdict = std::move(verdict);
+  s.truth_dominant = truth_node;
 
   // Cross-part triangles.
   std::set<std::pair<int, int>> natural(truth.model.rigged->natural_contacts.begin(),

@@ -60,6 +60,8 @@ struct RigScores {
   std::map<std::pair<int, int>, int64_t> gross_by_nodes;
   // Per vertex: 0 not scored (far), 1 dominant right, 2 wrong but not gross, 3 gross.
   std::vector<uint8_t> verdict;
+  std::vector<int> truth_dominant;  // per vertex: the truth's heaviest node there
+
 };
 
 using NodeWeights = std::vector<std::pair<int, float>>;  // (truth node index, weight)
