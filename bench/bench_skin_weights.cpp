@@ -4,7 +4,11 @@
 // is the solid's voxel boundary (each boundary face split into four triangles about its
 // centre, so ~50k vertices), each vertex taking its bone and solid voxel from an adjacent
 // solid voxel. Times (best of `repeats`): skin_weights, pose_rig of the named poses, and
-// render_mesh of the front/side/top views plus each pose at 480x480, and PNG encoding.
+// render_mesh of the front/side/top views plus each pose at 480x480, and PNG encoding; and
+// the harmonic weights (skin.method "harmonic", the default): the bones' cores, the depth
+// conductance, the solve, the radius prior, the skinning that reads them, and their sum
+// over the 17 distance fields' time (the fields are the step the harmonic weights sit
+// beside in the DAG).
 // Prints one JSON line. With an output folder it writes the renders as PNG files.
 // Usage: bench_skin_weights [resolution=128] [threads=2] [repeats=5] [out_dir]
 // (128^3 gives ~44k vertices, 136^3 ~50k.)
@@ -27,7 +31,11 @@
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/skin/named_poses.h"
 #include "skelseg/skin/pose_rig.h"
+#include "skelseg/skin/bone_weight_seeds.h"
+#include "skelseg/skin/depth_conductance.h"
+#include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/skin_weights.h"
+#include "skelseg/skin/weigh_by_bone_radius.h"
 #include "skelseg/synth/toy_model.h"
 
 namespace {
@@ -101,6 +109,33 @@ int main(int argc, char** argv) {
     skin_weights(rig.mesh, index, field_ptrs, model.tree, world_to_model, one_task);
   });
 
+  // The harmonic weights (the default skin.method), split into their steps, and the
+  // skinning that reads them.
+  std::vector<int> children(size_t(model.tree.size()), 0);
+  for (int p : model.tree.parent)
+    if (p >= 0) ++children[size_t(p)];
+  std::vector<std::vector<int32_t>> cores;
+  const double cores_ms = best_ms(repeats, [&] {
+    cores.clear();
+    for (size_t b = 0; b < bones.size(); ++b)
+      cores.push_back(bone_weight_seeds(index, shapes[b], children[size_t(bones[b].second)] == 0).voxels);
+  });
+  std::vector<float> conductance;
+  const double conductance_ms = best_ms(repeats, [&] { conductance = depth_conductance(index, kDefaultDepthExponent); });
+  HarmonicWeights harmonic;
+  const double solve_ms = best_ms(repeats, [&] { harmonic = harmonic_bone_weights(index, cores, conductance); });
+  std::vector<BoneShape> judged;
+  for (const BoneShape& sh : shapes) judged.push_back(judged_bone_shape(sh));
+  std::vector<std::vector<float>> weighed;
+  const double prior_ms = best_ms(repeats, [&] {
+    weighed = harmonic.weight;
+    weigh_by_bone_radius(weighed, index, judged, kDefaultRadiusFalloff);
+  });
+  const int iterations = *std::max_element(harmonic.iterations.begin(), harmonic.iterations.end());
+  const double skin_harmonic_ms = best_ms(repeats, [&] {
+    skin_weights_from_bone_weights(rig.mesh, index, weighed, model.tree);
+  });
+
   const std::vector<RigPose> poses = named_poses(rig.joints);
   std::vector<PosedMesh> posed(poses.size());
   const double pose_ms = best_ms(repeats, [&] {
@@ -134,8 +169,12 @@ int main(int argc, char** argv) {
   std::printf("{\"case\": \"skin_weights\", \"resolution\": %d, \"threads\": %d, \"solid_voxels\": %d, \"bones\": %zu, "
               "\"vertices\": %zu, \"triangles\": %zu, \"fields_ms\": %.1f, \"boundary_mesh_ms\": %.1f, \"skin_ms\": %.2f, "
               "\"skin_one_task_ms\": %.2f, \"pose_ms\": %.2f, \"poses\": %zu, \"render_ms_per_view\": %.2f, "
-              "\"png_ms_per_image\": %.2f, \"png_bytes_total\": %zu}\n",
+              "\"png_ms_per_image\": %.2f, \"png_bytes_total\": %zu, \"harmonic\": {\"cores_ms\": %.1f, "
+              "\"conductance_ms\": %.1f, \"solve_ms\": %.1f, \"iterations\": %d, \"radius_prior_ms\": %.1f, "
+              "\"skin_ms\": %.2f, \"total_over_fields\": %.2f}}\n",
               res, threads, index.size(), bones.size(), rig.mesh.vertex_count(), rig.mesh.triangles.size(),
-              fields_ms, mesh_ms, skin_ms, skin_1task_ms, pose_ms, poses.size(), render_ms, png_ms, png_bytes);
+              fields_ms, mesh_ms, skin_ms, skin_1task_ms, pose_ms, poses.size(), render_ms, png_ms, png_bytes, cores_ms,
+              conductance_ms, solve_ms, iterations, prior_ms, skin_harmonic_ms,
+              (cores_ms + conductance_ms + solve_ms + prior_ms) / fields_ms);
   return 0;
 }

@@ -31,12 +31,6 @@ bool face_open(const std::vector<uint8_t>& cut_mask, int32_t s, int d) {
   return cut_mask.empty() || !(cut_mask[size_t(s)] & (1u << d));
 }
 
-double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
-}
-
 }  // namespace
 
 HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector<std::vector<int32_t>>& seeds,
@@ -113,64 +107,132 @@ HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector
   out.weight.assign(bones, std::vector<float>(n, 0.f));
   out.iterations.assign(bones, 0);
   out.residual.assign(bones, 0.0);
-  tbb::parallel_for(size_t(0), bones, [&](size_t b) {
-    std::vector<float>& w = out.weight[b];
-    // Dirichlet values, and the right-hand side they put on their free neighbours.
-    std::vector<double> rhs(m, 0.0);
-    for (int32_t s : unique_seeds[b]) {
+  if (bones == 0) return out;
+
+  // Every bone's system has the same matrix (the free voxels and their conductances):
+  // the bones' conjugate gradients run in lockstep, interleaved per voxel ([f * B + b]),
+  // so that one pass over the matrix serves them all (the solve is bound by memory
+  // traffic, and one bone at a time read the matrix B times per iteration). Each bone
+  // keeps its own step sizes and stops on its own residual.
+  const size_t B = bones;
+  std::vector<float> rhs(m * B, 0.f);
+  for (size_t bone = 0; bone < B; ++bone)
+    for (int32_t s : unique_seeds[bone]) {
       const double value = 1.0 / seeded_by[size_t(s)];
-      w[size_t(s)] = float(value);
+      out.weight[bone][size_t(s)] = float(value);
       for (int d = 0; d < 6; ++d) {
         const int32_t t = index.neighbours[size_t(s)][size_t(d)];
         if (t < 0 || L.free_of_solid[size_t(t)] < 0 || !face_open(cut_mask, s, d) || !face_open(cut_mask, t, d ^ 1))
           continue;
-        rhs[size_t(L.free_of_solid[size_t(t)])] += edge_conductance(conductance, s, t) * value;
+        rhs[size_t(L.free_of_solid[size_t(t)]) * B + bone] += float(edge_conductance(conductance, s, t) * value);
       }
     }
-    const double rhs_norm = std::sqrt(dot(rhs, rhs));
-    if (!(rhs_norm > 0)) return;
-    std::vector<double> x(m, 0.0), r = rhs, z(m), p(m), ap(m);
-    for (size_t f = 0; f < m; ++f) z[f] = r[f] / L.diagonal[f];
-    p = z;
-    double rz = dot(r, z);
-    int it = 0;
-    double rel = 1.0;
-    for (; it < options.max_iterations; ++it) {
-      double pap = 0;
-      for (size_t f = 0; f < m; ++f) {
-        double a = L.diagonal[f] * p[f];
+  std::vector<float> inverse_diagonal(m);
+  for (size_t f = 0; f < m; ++f) inverse_diagonal[f] = float(1.0 / L.diagonal[f]);
+
+  // Deterministic sums: per fixed block of voxels a partial sum per bone, added in block order.
+  constexpr size_t kBlock = 2048;
+  const size_t blocks = (m + kBlock - 1) / kBlock;
+  std::vector<double> partial(blocks * B);
+  auto sum_blocks = [&](std::vector<double>& total) {
+    total.assign(B, 0.0);
+    for (size_t k = 0; k < blocks; ++k)
+      for (size_t bone = 0; bone < B; ++bone) total[bone] += partial[k * B + bone];
+  };
+  auto for_blocks = [&](const auto& body) {
+    tbb::parallel_for(size_t(0), blocks, [&](size_t k) {
+      double* sums = &partial[k * B];
+      std::fill(sums, sums + B, 0.0);
+      body(k * kBlock, std::min(m, (k + 1) * kBlock), sums);
+    });
+  };
+
+  std::vector<float> x(m * B, 0.f), r = rhs, p(m * B), ap(m * B);
+  std::vector<double> rhs_norm, rz, pap, rr, rz_next;
+  for_blocks([&](size_t lo, size_t hi, double* sums) {
+    for (size_t f = lo; f < hi; ++f)
+      for (size_t bone = 0; bone < B; ++bone) {
+        const double v = rhs[f * B + bone];
+        sums[bone] += v * v;
+      }
+  });
+  sum_blocks(rhs_norm);
+  std::vector<uint8_t> active(B, 0);
+  for (size_t bone = 0; bone < B; ++bone) {
+    rhs_norm[bone] = std::sqrt(rhs_norm[bone]);
+    active[bone] = rhs_norm[bone] > 0;
+  }
+  for_blocks([&](size_t lo, size_t hi, double* sums) {
+    for (size_t f = lo; f < hi; ++f)
+      for (size_t bone = 0; bone < B; ++bone) {
+        const float z = r[f * B + bone] * inverse_diagonal[f];
+        p[f * B + bone] = z;
+        sums[bone] += double(r[f * B + bone]) * z;
+      }
+  });
+  sum_blocks(rz);
+  std::vector<double> alpha(B, 0.0), beta(B, 0.0);
+  for (int it = 0; it < options.max_iterations && std::count(active.begin(), active.end(), 1) > 0; ++it) {
+    for_blocks([&](size_t lo, size_t hi, double* sums) {
+      for (size_t f = lo; f < hi; ++f) {
+        float* a = &ap[f * B];
+        const float* pf = &p[f * B];
+        const float dg = float(L.diagonal[f]);
+        for (size_t bone = 0; bone < B; ++bone) a[bone] = dg * pf[bone];
         for (int d = 0; d < 6; ++d) {
           const int32_t g = L.neighbour[f][size_t(d)];
-          if (g >= 0) a -= double(L.conductance[f][size_t(d)]) * p[size_t(g)];
+          if (g < 0) continue;
+          const float c = L.conductance[f][size_t(d)];
+          const float* pg = &p[size_t(g) * B];
+          for (size_t bone = 0; bone < B; ++bone) a[bone] -= c * pg[bone];
         }
-        ap[f] = a;
-        pap += p[f] * a;
+        for (size_t bone = 0; bone < B; ++bone) sums[bone] += double(pf[bone]) * a[bone];
       }
-      const double alpha = rz / pap;
-      double rr = 0;
-      for (size_t f = 0; f < m; ++f) {
-        x[f] += alpha * p[f];
-        r[f] -= alpha * ap[f];
-        rr += r[f] * r[f];
-      }
-      rel = std::sqrt(rr) / rhs_norm;
-      if (rel < options.tolerance) {
-        ++it;
-        break;
-      }
-      double rz_next = 0;
-      for (size_t f = 0; f < m; ++f) {
-        z[f] = r[f] / L.diagonal[f];
-        rz_next += r[f] * z[f];
-      }
-      const double beta = rz_next / rz;
-      rz = rz_next;
-      for (size_t f = 0; f < m; ++f) p[f] = z[f] + beta * p[f];
+    });
+    sum_blocks(pap);
+    for (size_t bone = 0; bone < B; ++bone) alpha[bone] = active[bone] && pap[bone] > 0 ? rz[bone] / pap[bone] : 0.0;
+    // x and r step, and both of r's sums (|r|^2 for the stop, r.z for beta) in one pass.
+    partial.resize(blocks * 2 * B);
+    tbb::parallel_for(size_t(0), blocks, [&](size_t k) {
+      double* sums = &partial[k * 2 * B];
+      std::fill(sums, sums + 2 * B, 0.0);
+      for (size_t f = k * kBlock; f < std::min(m, (k + 1) * kBlock); ++f)
+        for (size_t bone = 0; bone < B; ++bone) {
+          const size_t i = f * B + bone;
+          x[i] += float(alpha[bone]) * p[i];
+          r[i] -= float(alpha[bone]) * ap[i];
+          const double ri = r[i];
+          sums[bone] += ri * ri;
+          sums[B + bone] += ri * ri * inverse_diagonal[f];
+        }
+    });
+    rr.assign(B, 0.0);
+    rz_next.assign(B, 0.0);
+    for (size_t k = 0; k < blocks; ++k)
+      for (size_t bone = 0; bone < B; ++bone) rr[bone] += partial[k * 2 * B + bone], rz_next[bone] += partial[k * 2 * B + B + bone];
+    partial.resize(blocks * B);
+    for (size_t bone = 0; bone < B; ++bone) {
+      if (!active[bone]) continue;
+      out.iterations[bone] = it + 1;
+      out.residual[bone] = std::sqrt(rr[bone]) / rhs_norm[bone];
+      if (out.residual[bone] < options.tolerance) active[bone] = 0;
     }
-    out.iterations[b] = it;
-    out.residual[b] = rel;
-    for (size_t f = 0; f < m; ++f) w[size_t(L.solid_of_free[f])] = float(std::clamp(x[f], 0.0, 1.0));
-  });
+    for (size_t bone = 0; bone < B; ++bone) {
+      beta[bone] = active[bone] && rz[bone] > 0 ? rz_next[bone] / rz[bone] : 0.0;
+      if (active[bone]) rz[bone] = rz_next[bone];
+    }
+    for_blocks([&](size_t lo, size_t hi, double*) {
+      for (size_t f = lo; f < hi; ++f)
+        for (size_t bone = 0; bone < B; ++bone) {
+          if (!active[bone]) continue;
+          const size_t i = f * B + bone;
+          p[i] = r[i] * inverse_diagonal[f] + float(beta[bone]) * p[i];
+        }
+    });
+  }
+  for (size_t f = 0; f < m; ++f)
+    for (size_t bone = 0; bone < B; ++bone)
+      out.weight[bone][size_t(L.solid_of_free[f])] = std::clamp(x[f * B + bone], 0.f, 1.f);
   return out;
 }
 

@@ -18,11 +18,13 @@
 // Out: HarmonicWeights: weight[b][s] in [0, 1] per bone b and solid id s; reached[s] = 1
 //      where some seed reaches s through uncut faces (elsewhere every weight is 0);
 //      iterations and residual of each bone's solve.
-// Solve: conjugate gradients with a Jacobi preconditioner on the free voxels, one bone
-//      per TBB task (the matrix is the same for every bone; only the right-hand side,
-//      from the seeds, differs), from 0 until the residual's 2-norm falls below
-//      `tolerance` times that of the right-hand side or `max_iterations` pass.
-// Deterministic: each bone's solve is serial and independent of the scheduling.
+// Solve: conjugate gradients with a Jacobi preconditioner on the free voxels, all bones in
+//      lockstep (the matrix is the same for every bone, only the right-hand side from the
+//      seeds differs: one pass over the matrix serves every bone), float vectors, double
+//      sums, from 0 until each bone's residual 2-norm falls below `tolerance` times that of
+//      its right-hand side or `max_iterations` pass. Voxels in parallel (TBB).
+// Deterministic: the sums are taken per fixed block of voxels and added in block order,
+//      so the result does not depend on the thread count or the scheduling.
 #pragma once
 
 #include <cstdint>
