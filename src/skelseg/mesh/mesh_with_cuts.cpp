@@ -11,6 +11,7 @@
 
 #include "skelseg/core/error.h"
 #include "skelseg/mesh/connected_parts.h"
+#include "skelseg/segment/bones_cut_apart.h"
 
 namespace skelseg {
 
@@ -129,9 +130,7 @@ class Mesher {
   // Two solid materials are one region unless a cut separates them. Unreached voxels
   // (-1) join everything: they have no bone to disagree with.
   bool joined(int16_t a, int16_t b) const {
-    if (a == b || a < 0 || b < 0) return true;
-    const int d = graph_[a][b];
-    return d >= 0 && d < options_.cut_threshold;
+    return a == b || a < 0 || b < 0 || !bones_cut_apart(graph_, a, b, options_.cut_threshold);
   }
   bool kept(int16_t a, int16_t b) const {
     if (a == b) return false;

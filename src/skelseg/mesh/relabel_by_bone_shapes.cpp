@@ -6,6 +6,7 @@
 
 #include "skelseg/core/error.h"
 #include "skelseg/segment/assign_bones.h"
+#include "skelseg/segment/bones_cut_apart.h"
 
 namespace skelseg {
 
@@ -46,7 +47,7 @@ RelabelCounts relabel_by_bone_shapes(Mesh& mesh, const std::vector<BoneShape>& s
   });
 
   RelabelCounts counts;
-  auto far = [&](int32_t a, int32_t b) { return a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= cut_threshold; };
+  auto far = [&](int32_t a, int32_t b) { return a >= 0 && b >= 0 && bones_cut_apart(graph, a, b, cut_threshold); };
   for (bool again = true; again;) {
     again = false;
     for (const auto& t : mesh.triangles)

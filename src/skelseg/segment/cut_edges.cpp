@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "skelseg/segment/bones_cut_apart.h"
+
 namespace skelseg {
 
 CutEdges cut_edges(const SolidIndex& index, const std::vector<int32_t>& bone_of_voxel,
@@ -17,10 +19,7 @@ CutEdges cut_edges(const SolidIndex& index, const std::vector<int32_t>& bone_of_
   // Flattened cut table: cut[a * nb + b] = 1 when bones a and b are separated.
   std::vector<uint8_t> cut(size_t(nb) * nb, 0);
   for (int a = 0; a < nb; ++a)
-    for (int b = 0; b < nb; ++b) {
-      const int g = graph_distance[a][b];
-      cut[size_t(a) * nb + b] = (g < 0 || g >= options.threshold) ? 1 : 0;
-    }
+    for (int b = 0; b < nb; ++b) cut[size_t(a) * nb + b] = bones_cut_apart(graph_distance, a, b, options.threshold);
 
   CutEdges out;
   out.cut_mask.assign(n, 0);

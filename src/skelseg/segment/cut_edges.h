@@ -7,7 +7,7 @@
 //      direction d (SolidIndex order -x,+x,-y,+y,-z,+z) is cut; consistent on both
 //      sides (bit d at s <=> bit d^1 at its neighbour). Counts: adjacent solid pairs
 //      examined (each once) and pairs cut.
-// Rule: cut when graph distance >= threshold. The paper: "If the graph geodesic is
+// Rule (bones_cut_apart.h): cut when graph distance >= threshold. The paper: "If the graph geodesic is
 //   smaller than the threshold (we used 3), then we keep them connected. If the geodesic
 //   is larger, then we separate", silent on equality. We read the first sentence as the
 //   rule (connected only when smaller), so 3 is cut. That is what separates the fused

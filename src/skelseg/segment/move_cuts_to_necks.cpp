@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "skelseg/segment/bones_cut_apart.h"
+
 namespace skelseg {
 
 NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bone,
@@ -23,9 +25,7 @@ NeckCounts move_cuts_to_necks(const SolidIndex& index, std::vector<int32_t>& bon
   for (const int32_t b : bone)
     if (b >= nb) throw std::invalid_argument("move_cuts_to_necks: bone index outside the graph");
   auto far = [&](int32_t a, int32_t b) {
-    if (a < 0 || b < 0) return false;
-    const int g = graph_distance[size_t(a)][size_t(b)];
-    return g < 0 || g >= cut_threshold;
+    return a >= 0 && b >= 0 && bones_cut_apart(graph_distance, a, b, cut_threshold);
   };
 
   NeckCounts counts;
