@@ -15,6 +15,7 @@
 #include "skelseg/cleanup/register_cleanup_stages.h"
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/fusion/tsdf_vdb.h"

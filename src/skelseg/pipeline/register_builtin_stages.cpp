@@ -4,6 +4,7 @@
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/report/register_report_stages.h"
+#include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
@@ -17,6 +18,7 @@ void register_builtin_stages(StageRegistry& registry) {
   register_cleanup_stages(registry);
   register_skeleton_stages(registry);
   register_distance_stages(registry);
+  register_segment_stages(registry);
   register_mesh_stages(registry);
   register_skin_stages(registry);
   register_report_stages(registry);

@@ -4,6 +4,7 @@
 #include "skelseg/core/byte_buffer.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/artifact_types.h"
 #include "skelseg/mesh/register_mesh_stages.h"

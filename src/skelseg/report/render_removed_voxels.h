@@ -16,6 +16,7 @@
 #include "skelseg/cleanup/extract_surface_colors.h"
 #include "skelseg/core/mesh.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/report/report_figure_options.h"
 #include "skelseg/report/report_html.h"
 

@@ -29,6 +29,7 @@
 #include "skelseg/core/rig.h"
 #include "skelseg/core/scan.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/report/report_figure_options.h"
 #include "skelseg/report/report_html.h"
 #include "skelseg/skeleton/build_skeleton.h"
