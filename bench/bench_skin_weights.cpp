@@ -29,6 +29,7 @@
 #include "skelseg/render/render_mesh.h"
 #include "skelseg/render/voxel_boundary_mesh.h"
 #include "skelseg/segment/assign_bones.h"
+#include "skelseg/segment/cut_edges.h"
 #include "skelseg/skin/named_poses.h"
 #include "skelseg/skin/pose_rig.h"
 #include "skelseg/skin/bone_weight_seeds.h"
@@ -133,7 +134,7 @@ int main(int argc, char** argv) {
   });
   const int iterations = *std::max_element(harmonic.iterations.begin(), harmonic.iterations.end());
   const double skin_harmonic_ms = best_ms(repeats, [&] {
-    skin_weights_from_bone_weights(rig.mesh, index, weighed, model.tree);
+    skin_weights_from_bone_weights(rig.mesh, index, weighed, model.tree, CutEdgesOptions{}.threshold);
   });
 
   const std::vector<RigPose> poses = named_poses(rig.joints);

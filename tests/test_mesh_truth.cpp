@@ -34,6 +34,7 @@
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/mesh/check_mesh_edges.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/synth/synth_scan.h"

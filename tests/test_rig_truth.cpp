@@ -172,8 +172,8 @@ TEST_P(RigTruth, WeightsFollowTheTruthAndRealReadersAgree) {
   ScratchDir dir("rig-" + toy);
   const RigRun run = rig_of_synth(toy, dir.path());
   // Floors under what the pipeline reaches today (2026-12-24, harmonic weights,
-  // skin/harmonic_bone_weights.h: dominant joint humanoid 85.4%, quadruped 70.7%; deep limb
-  // 87.0%, 85.5%. With the paper's geodesic falloff they were 80.5%, 73.0%; 68.2%, 70.9%:
+  // skin/harmonic_bone_weights.h: dominant joint humanoid 85.9%, quadruped 70.7%; deep limb
+  // 86.9%, 85.6%. With the paper's geodesic falloff they were 80.5%, 73.0%; 68.2%, 70.9%:
   // the quadruped's dominant joints lost 2.3 points to the toys' nearest-primitive
   // convention, which the artists' rigs of tests/test_real_rig_truth.cpp do not share);
   // issue 5 asks 95% dominant joints and 0.9 on the limb for every deep limb vertex.

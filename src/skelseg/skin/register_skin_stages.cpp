@@ -26,7 +26,7 @@ std::string ArtifactTraits<BoneWeights>::serialize(const BoneWeights& weights) {
   ByteWriter w("SKBWGT01");
   const size_t voxels = weights.weight.empty() ? 0 : weights.weight[0].size();
   w.reserve(4096 + weights.weight.size() * voxels * sizeof(float));
-  w.json({{"bones", weights.bones}, {"voxels", voxels}});
+  w.json({{"bones", weights.bones}, {"voxels", voxels}, {"cut_threshold", weights.cut_threshold}});
   for (const auto& b : weights.weight) w.array(b);
   return w.take();
 }
@@ -36,6 +36,7 @@ BoneWeights ArtifactTraits<BoneWeights>::deserialize(const std::string& bytes) {
   nlohmann::json h = r.json();
   BoneWeights weights;
   weights.bones = h.at("bones").get<std::vector<std::string>>();
+  weights.cut_threshold = int_of<int32_t>(h.at("cut_threshold"));
   const size_t voxels = int_of<size_t>(h.at("voxels"));
   if (voxels > 0)
     for (size_t b = 0; b < weights.bones.size(); ++b) weights.weight.push_back(r.array<float>(voxels));
@@ -144,6 +145,7 @@ void register_skin_stages(StageRegistry& registry) {
       BoneWeights out;
       const auto bones = skeleton.tree.bones();
       for (const auto& b : bones) out.bones.push_back(skeleton.tree.bone_name(b));
+      out.cut_threshold = segment.cut_threshold;
       if (method == "geodesic") return StageResult{make_artifact(std::move(out)), nlohmann::json{{"bones", 0}}};
       std::vector<int> children(size_t(skeleton.tree.size()), 0);
       for (int p : skeleton.tree.parent)
@@ -199,7 +201,8 @@ void register_skin_stages(StageRegistry& registry) {
       if (weights.weight.size() != skeleton.tree.bones().size())
         throw InternalError("skin_weights: the bone weights hold " + std::to_string(weights.weight.size()) +
                             " bones (method geodesic?) for " + std::to_string(skeleton.tree.bones().size()));
-      rig.skin = skin_weights_from_bone_weights(rig.mesh, in.value<SolidIndex>("index"), weights.weight, skeleton.tree, options);
+      rig.skin = skin_weights_from_bone_weights(rig.mesh, in.value<SolidIndex>("index"), weights.weight, skeleton.tree,
+                                                weights.cut_threshold, options);
     } else {
       std::vector<const std::vector<float>*> distance;
       for (const auto& bone : skeleton.tree.bones())

@@ -30,6 +30,7 @@ namespace skelseg {
 struct BoneWeights {
   std::vector<std::string> bones;
   std::vector<std::vector<float>> weight;
+  int32_t cut_threshold = 3;  // the segmentation's: the skinning blends only bones it keeps joined
 };
 
 template <>

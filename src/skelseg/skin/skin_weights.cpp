@@ -1,5 +1,8 @@
 #include "skelseg/skin/skin_weights.h"
 
+#include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/segment/bones_cut_apart.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -183,12 +186,14 @@ namespace skelseg {
 
 SkinWeights skin_weights_from_bone_weights(const Mesh& mesh, const SolidIndex& index,
                                            const std::vector<std::vector<float>>& bone_weight,
-                                           const SkeletonTree& tree, const SkinOptions& options) {
+                                           const SkeletonTree& tree, int cut_threshold, const SkinOptions& options) {
+  if (cut_threshold < 1) throw InternalError("skin_weights: cut threshold below 1");
   std::vector<const std::vector<float>*> fields;
   for (const auto& w : bone_weight) fields.push_back(&w);
   check_inputs(mesh, index, fields, tree, options);
   const auto bones = tree.bones();
   const size_t n = mesh.vertex_count();
+  const auto graph = bone_graph_distances(tree);
   for (size_t v = 0; v < n; ++v) {
     const int32_t b = mesh.bone[v];
     const int32_t s = mesh.solid_voxel[v];
@@ -216,6 +221,7 @@ SkinWeights skin_weights_from_bone_weights(const Mesh& mesh, const SolidIndex& i
       weight.clear();
       double total = 0;
       for (size_t c = 0; c < bones.size(); ++c) {
+        if (bones_cut_apart(graph, b, int(c), cut_threshold)) continue;
         const float w = bone_weight[c][size_t(s)];
         if (w > 0) candidates.push_back(int(c)), weight.push_back(w), total += w;
       }

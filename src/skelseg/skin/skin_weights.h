@@ -53,16 +53,21 @@ SkinWeights skin_weights(const Mesh& mesh, const SolidIndex& index,
                          const SkinOptions& options = {});
 
 // The same joints from per-bone weights over the solid (harmonic_bone_weights.h, solved
-// with the cut faces insulated, so a bone across a cut weighs nothing there): each bone
-// weighs its weight at the vertex's solid voxel, normalised (all on the vertex's own bone
-// where none reaches the voxel), folded into joints as above. Every bone is a candidate,
-// not only the vertex's bone and its neighbours: the segmentation's label is often wrong
-// where the weights are right (measured on the eight real-rig cases, means of dominant
-// joint, gross errors, weight L1: own and adjacent bones 0.749 / 0.063 / 0.512, bones up
-// to 2 hops away 0.747 / 0.060 / 0.496, every bone 0.763 / 0.045 / 0.473).
+// with the cut faces insulated): a vertex with bone b takes, from every bone c that the
+// cut rule keeps joined to b (segment/bones_cut_apart.h: fewer than cut_threshold edges
+// apart), its weight at the vertex's solid voxel, normalised (all on b where none is
+// positive), folded into joints as above. So no vertex blends bones that the
+// segmentation would cut apart. Measured on the eight real-rig cases (means of dominant
+// joint, gross errors, weight L1; 2026-12-24): b and its adjacent bones only 0.749 / 0.063
+// / 0.512 (before the radius prior); within 2 edges (the cut rule at 3) 0.754 / 0.059 /
+// 0.501; every bone 0.768 / 0.041 / 0.473. Every bone scores better but is not kept: a
+// belly's skin beside a forearm lying on it then follows the forearm, and report.html's
+// "arms raised" pulls CesiumMan's belly up to its head, and the robot's hanging arm drags
+// strands from its foot (docs/design-notes.md, "Harmonic skin weights").
 SkinWeights skin_weights_from_bone_weights(const Mesh& mesh, const SolidIndex& index,
                                            const std::vector<std::vector<float>>& bone_weight,
-                                           const SkeletonTree& tree, const SkinOptions& options = {});
+                                           const SkeletonTree& tree, int cut_threshold,
+                                           const SkinOptions& options = {});
 
 // The bones adjacent to each bone (sharing its parent or child node), bone itself
 // excluded, in increasing bone order.

@@ -13,9 +13,11 @@
 //      skin; in units of each bone's own thickness the skin is far outside the limb's tube
 //      and well inside the fat part's. Measured on the eight real-rig cases
 //      (tests/test_real_rig_truth.cpp, 2026-12-24; means of dominant joint, gross errors,
-//      weight L1): off 0.754 / 0.046 / 0.501; sigma 0.5 0.752 / 0.045 / 0.523, 1 0.762 /
-//      0.041 / 0.487, 2 0.768 / 0.041 / 0.473, 3 0.766 / 0.041 / 0.476, 5 0.762 / 0.044 /
-//      0.485. The procedural toys' dominant joint: humanoid 85.40 -> 85.43%, quadruped
+//      weight L1), every bone a candidate at a vertex: off 0.754 / 0.046 / 0.501; sigma 0.5
+//      0.752 / 0.045 / 0.523, 1 0.762 / 0.041 / 0.487, 2 0.768 / 0.041 / 0.473, 3 0.766 /
+//      0.041 / 0.476, 5 0.762 / 0.044 / 0.485; only the bones the cut rule keeps joined
+//      (skin_weights.h, the kept form): off 0.745 / 0.059 / 0.514, 1 0.748 / 0.058 / 0.516,
+//      2 0.754 / 0.059 / 0.501. The procedural toys' dominant joint: humanoid 85.40 -> 85.43%, quadruped
 //      70.24 -> 70.70% (sigma 2). The 1 mm keeps a bone whose radius was guessed small
 //      from losing its own skin.
 // Deterministic: voxels are independent (tbb::parallel_for over blocks).
