@@ -70,3 +70,27 @@ TEST(Cli, SynthBadGirthNamesIt) {
     EXPECT_FALSE(std::filesystem::exists(dir / "scan" / "scan.json"));
   }
 }
+
+namespace {
+
+// issue 26 item 2: a --cache folder that is not there yet is made (with its parents), as
+// ccache makes its own; one that cannot be a folder is refused, naming it, exit 2.
+TEST(Cli, RunMakesAMissingCacheAndRefusesAFileAsOne) {
+  ScratchDir dir("cli-cache");
+  const std::string scan = (repo_dir() / "data" / "sample" / "scan").string();
+  const std::string annotations = scan + "/annotations.json";
+  const auto fresh = dir / "farm" / "cache";
+  const auto made = run_skelseg({"run", "--scan", scan, "--annotations", annotations, "--out",
+                                 (dir / "out").string(), "--cache", fresh.string()});
+  EXPECT_EQ(made.exit_code, 0) << made.output;
+  EXPECT_TRUE(std::filesystem::is_directory(fresh / "objects"));
+  write_text(dir / "not_a_folder", "x");
+  const auto refused = run_skelseg({"run", "--scan", scan, "--annotations", annotations, "--out",
+                                    (dir / "out2").string(), "--cache", (dir / "not_a_folder").string()});
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("not_a_folder"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("cache path is not a directory"), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+}
+
+}  // namespace

@@ -349,21 +349,45 @@ TEST(PipelineCache, ExplainMissComparesIngredients) {
   EXPECT_NE(k.hex(), item.hex());
 }
 
+TEST(PipelineCache, AMissingCacheDirectoryIsMadeWithItsParents) {
+  skelseg::testing::ScratchDir dir("cache_new_dir");
+  const fs::path fresh = dir / "farm" / "shared" / "cache";
+  {
+    StageCache c(fresh);
+  }
+  EXPECT_TRUE(fs::is_directory(fresh / "objects"));
+  // It is a working cache: a run stores, a second run hits.
+  CachedToys t("cache_new_dir_run");
+  StageCache made(dir / "another" / "one");
+  RunSettings s;
+  s.cache = &made;
+  run_pipeline(t.pipeline, sources_with(default_list()), {}, s);
+  auto o = outcome(run_pipeline(t.pipeline, sources_with(default_list()), {}, s));
+  EXPECT_EQ(o["a"], "hit");
+}
+
 TEST(PipelineCache, BadCacheDirectoriesAreInputErrorsAtOpen) {
   skelseg::testing::ScratchDir dir("cache_bad_dir");
+  skelseg::testing::write_text(dir / "file", "x");
   try {
-    StageCache c(dir / "missing");
+    StageCache c(dir / "file");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), (dir / "missing").string());
-    EXPECT_EQ(e.message(), "cache directory does not exist");
+    EXPECT_EQ(e.file(), (dir / "file").string());
+    EXPECT_EQ(e.message(), "cache path is not a directory");
   }
-  skelseg::testing::write_text(dir / "file", "x");
-  EXPECT_THROW(StageCache c(dir / "file"), InputError);
+  try {  // a parent that is a file: it cannot be made
+    StageCache c(dir / "file" / "cache");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), (dir / "file" / "cache").string());
+    EXPECT_EQ(e.message().rfind("cache directory cannot be created (", 0), 0u) << e.message();
+  }
   if (geteuid() != 0) {  // root writes anywhere
     fs::create_directories(dir / "ro");
     fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
     EXPECT_THROW(StageCache c(dir / "ro"), InputError);
+    EXPECT_THROW(StageCache c(dir / "ro" / "inner"), InputError);
     fs::permissions(dir / "ro", fs::perms::owner_all);
   }
 }

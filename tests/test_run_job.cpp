@@ -340,9 +340,10 @@ TEST_F(RunJob, BadInputExitsWithTwoAndNamesFileAndField) {
     expect_bad(run(out, {"--config", config.string()}), {config.string(), "/fusion/volume/resolution"});
   }
   {
-    SCOPED_TRACE("missing cache dir");
-    fs::path cache = scratch("no-such-cache");
-    expect_bad(run(out, {"--cache", cache.string()}), {cache.string()});
+    SCOPED_TRACE("a cache path that is a file (a missing one is made: test_cli.cpp)");
+    fs::path cache = scratch("cache-is-a-file");
+    write_text(cache, "x");
+    expect_bad(run(out, {"--cache", cache.string()}), {cache.string(), "cache path is not a directory"});
   }
   {
     SCOPED_TRACE("annotations missing a node");

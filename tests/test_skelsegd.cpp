@@ -377,9 +377,12 @@ TEST_F(Skelsegd, BadOptionsAreNamedWithExitCodeTwo) {
   r = run_shell(skelsegd_binary().string() + " --spool " + spool_.string() + " --listen localhost:80x");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--listen"), std::string::npos) << r.output;
-  r = run_shell(skelsegd_binary().string() + " --spool " + spool_.string() + " --cache " + (spool_ / "no-cache").string());
+  // A missing cache is made (issue 26); one that is a file cannot be.
+  write_text(spool_ / "cache-file", "x");
+  r = run_shell(skelsegd_binary().string() + " --spool " + spool_.string() + " --cache " + (spool_ / "cache-file").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("no-cache"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cache-file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cache path is not a directory"), std::string::npos) << r.output;
   r = run_shell(skelsegd_binary().string() + " --spool " + spool_.string() + " --workers 0");
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }

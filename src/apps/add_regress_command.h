@@ -45,7 +45,7 @@ inline void add_regress_command(CLI::App& app, int* result,
   sub->add_option("--thresholds", *thresholds,
                   "Thresholds JSON (default: the built-in ones, as configs/regress/thresholds.json)");
   sub->add_option("--cache", *cache,
-                  "Stage cache to use (must exist) instead of a fresh OUT/cache; a cache kept across code changes "
+                  "Stage cache to use (made if missing) instead of a fresh OUT/cache; a cache kept across code changes "
                   "can hide a regression");
   sub->callback([=] {
     *result = guarded([=] {

@@ -206,7 +206,7 @@ void add_run(CLI::App& app, int* result) {
   sub->add_option("--annotations", *annotations, "annotations.json (skelseg-annotations/1)")->required();
   sub->add_option("--out", *out, "Output folder (required, except for a partial run)");
   sub->add_option("--config", *config, "Options JSON (see configs/default.json; unknown keys are errors)");
-  sub->add_option("--cache", *cache, "Stage cache folder (must exist; may be shared by many jobs and hosts)");
+  sub->add_option("--cache", *cache, "Stage cache folder (made with its parents if missing; may be shared by many jobs and hosts)");
   sub->add_option("--pipeline", *pipeline, "Pipeline JSON (default: the built-in scan_to_rig)");
   auto write_volume = std::make_shared<bool>(false);
   sub->add_flag("--write-volume", *write_volume, "Also write <name>.tsdf.vdb, the fused TSDF (OpenVDB)");

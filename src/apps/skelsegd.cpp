@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
                  "A job whose daemon died this many times while running it is filed in failed/ instead of run again")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--cache", cache, "Stage cache folder shared by every job (must exist)");
+  app.add_option("--cache", cache, "Stage cache folder shared by every job (made if missing)");
   std::string memory_budget;
   app.add_option("--memory-budget", memory_budget,
                  "Memory each job may use, e.g. 8G (0 = unlimited; default: the memory available when the job "

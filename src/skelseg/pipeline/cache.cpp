@@ -15,6 +15,7 @@
 
 #include "skelseg/core/digest.h"
 #include "skelseg/core/error.h"
+#include "skelseg/pipeline/make_cache_directory.h"
 
 namespace fs = std::filesystem;
 
@@ -127,8 +128,7 @@ std::string explain_miss(const nlohmann::json& previous, const CacheKey& now) {
 
 StageCache::StageCache(fs::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
-  if (!fs::exists(dir_, ec)) throw InputError(dir_.string(), "", "cache directory does not exist");
-  if (!fs::is_directory(dir_, ec)) throw InputError(dir_.string(), "", "cache path is not a directory");
+  make_cache_directory(dir_);
   for (const char* sub : {"objects", "index", "tmp"}) {
     fs::create_directories(dir_ / sub, ec);
     if (ec) {

@@ -17,6 +17,7 @@
 #include "skelseg/io/read_annotations.h"
 #include "skelseg/io/write_file_atomically.h"
 #include "skelseg/job/run_job.h"
+#include "skelseg/pipeline/make_cache_directory.h"
 #include "skelseg/regress/check_rig_outputs.h"
 #include "skelseg/regress/describe_source_commit.h"
 #include "skelseg/regress/read_regress_baseline.h"
@@ -157,8 +158,7 @@ RegressSummary run_regress(const RegressOptions& options) {
   if (baseline) summary.baseline = baseline->record;
   if (fs::exists(summary.out, ec) && !fs::is_directory(summary.out, ec))
     throw InputError(summary.out.string(), "", "exists and is not a folder");
-  if (options.cache && !fs::is_directory(*options.cache, ec))
-    throw InputError(options.cache->string(), "", "cache directory does not exist");
+  if (options.cache) make_cache_directory(*options.cache);
   fs::create_directories(summary.out / "runs");
   const fs::path cache = options.cache ? *options.cache : fresh_cache(summary.out);
 

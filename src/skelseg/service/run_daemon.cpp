@@ -12,6 +12,7 @@
 
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
+#include "skelseg/pipeline/make_cache_directory.h"
 #include "skelseg/service/claim_next_job.h"
 #include "skelseg/service/daemon_metrics.h"
 #include "skelseg/service/finish_job.h"
@@ -93,8 +94,7 @@ int run_daemon(const DaemonOptions& options, const std::atomic<bool>& stop) {
   if (options.workers < 1) throw InputError("--workers", "", "expected at least 1 worker");
   const SpoolPaths spool = open_spool(options.spool);
   std::error_code ec;
-  if (options.cache && !fs::is_directory(*options.cache, ec))
-    throw InputError(options.cache->string(), "", "the cache folder does not exist (make it first)");
+  if (options.cache) make_cache_directory(*options.cache);
   const int listen_fd = options.listen.empty() ? -1 : open_http_listener(options.listen);
   const SpoolOwner me = this_process_owner();
   const fs::path owner_dir = register_owner(spool, me);
