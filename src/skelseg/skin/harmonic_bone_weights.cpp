@@ -115,7 +115,7 @@ HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector
   // traffic, and one bone at a time read the matrix B times per iteration). Each bone
   // keeps its own step sizes and stops on its own residual.
   const size_t B = bones;
-  std::vector<float> rhs(m * B, 0.f);
+  std::vector<float> r(m * B, 0.f);  // the residual, from x = 0: the right-hand side
   for (size_t bone = 0; bone < B; ++bone)
     for (int32_t s : unique_seeds[bone]) {
       const double value = 1.0 / seeded_by[size_t(s)];
@@ -124,7 +124,7 @@ HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector
         const int32_t t = index.neighbours[size_t(s)][size_t(d)];
         if (t < 0 || L.free_of_solid[size_t(t)] < 0 || !face_open(cut_mask, s, d) || !face_open(cut_mask, t, d ^ 1))
           continue;
-        rhs[size_t(L.free_of_solid[size_t(t)]) * B + bone] += float(edge_conductance(conductance, s, t) * value);
+        r[size_t(L.free_of_solid[size_t(t)]) * B + bone] += float(edge_conductance(conductance, s, t) * value);
       }
     }
   std::vector<float> inverse_diagonal(m);
@@ -147,12 +147,12 @@ HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector
     });
   };
 
-  std::vector<float> x(m * B, 0.f), r = rhs, p(m * B), ap(m * B);
+  std::vector<float> x(m * B, 0.f), p(m * B), ap(m * B);
   std::vector<double> rhs_norm, rz, pap, rr, rz_next;
   for_blocks([&](size_t lo, size_t hi, double* sums) {
     for (size_t f = lo; f < hi; ++f)
       for (size_t bone = 0; bone < B; ++bone) {
-        const double v = rhs[f * B + bone];
+        const double v = r[f * B + bone];
         sums[bone] += v * v;
       }
   });

@@ -35,10 +35,11 @@
 namespace skelseg {
 
 struct HarmonicOptions {
-  // Relative residual at which a bone's solve stops. Default 1e-4 (weights good to about
-  // 1e-3, far below the blends that matter).
+  // Relative residual at which a bone's solve stops. Default 1e-4. Looser costs quality:
+  // the eight real-rig cases' means (dominant joint, gross errors, L1) 0.754 / 0.059 / 0.501
+  // at 1e-4, 0.748 / 0.058 / 0.514 at 1e-3, 0.731 / 0.061 / 0.573 at 1e-2 (2026-12-25).
   double tolerance = 1e-4;
-  // Iterations per bone at most. Default 4000 (a 265k-voxel toy needs a few hundred).
+  // Iterations per bone at most. Default 4000 (the 291k-voxel toy needs 64, 2026-12-25).
   int max_iterations = 4000;
 };
 
