@@ -94,3 +94,36 @@ TEST(Cli, RunMakesAMissingCacheAndRefusesAFileAsOne) {
 }
 
 }  // namespace
+
+namespace {
+
+// issue 26 item 3: an unknown subcommand or option is named (with the nearest valid one
+// when it is a likely typo), exit 2, before CLI11 complains about what it then misses.
+TEST(Cli, UnknownSubcommandsAndOptionsAreNamed) {
+  auto r = run_skelseg({"frobnicate"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown subcommand \"frobnicate\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run, capture"), std::string::npos) << r.output;
+  r = run_skelseg({"runn", "--scan", "x"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("(did you mean \"run\"?)"), std::string::npos) << r.output;
+  r = run_skelseg({"run", "--bogus", "x", "--scan", "a"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("skelseg run: unknown option --bogus"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("--annotations is required"), std::string::npos) << r.output;
+  r = run_skelseg({"run", "--scn=a"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown option --scn (did you mean --scan?)"), std::string::npos) << r.output;
+  r = run_skelseg({"farm", "slurn"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("skelseg farm: unknown subcommand \"slurn\" (did you mean \"slurm\"?)"), std::string::npos)
+      << r.output;
+  // A global option before the subcommand, and a value that looks like a subcommand, are not flagged.
+  r = run_skelseg({"--log-level", "warn", "config"});
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = run_shell((skelseg_binary().parent_path() / "skelsegd").string() + " --spol x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("skelsegd: unknown option --spol (did you mean --spool?)"), std::string::npos) << r.output;
+}
+
+}  // namespace

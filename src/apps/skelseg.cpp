@@ -14,6 +14,7 @@
 #include "skelseg/capture/read_marker_board.h"
 #include "add_farm_commands.h"
 #include "add_regress_command.h"
+#include "unknown_words.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
 #include "skelseg/core/json_reader.h"
@@ -332,6 +333,10 @@ int main(int argc, char** argv) {
   add_farm_commands(app, &result, guarded);
   add_regress_command(app, &result, guarded);
 
+  if (const std::string unknown = unknown_words(app, argc, argv, "skelseg"); !unknown.empty()) {
+    std::cerr << unknown << "\nRun with --help for more information.\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -5,12 +5,14 @@
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
+#include <iostream>
 #include <atomic>
 #include <memory>
 
 #include "skelseg/core/error.h"
 #include "skelseg/core/log.h"
 #include "skelseg/service/run_daemon.h"
+#include "unknown_words.h"
 
 using namespace skelseg;
 
@@ -49,6 +51,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Worker threads for all jobs together (0 = all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--poll-interval", options.poll_interval_s, "Seconds between looks at incoming/")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  if (const std::string unknown = unknown_words(app, argc, argv, "skelsegd"); !unknown.empty()) {
+    std::cerr << unknown << "\nRun with --help for more information.\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
