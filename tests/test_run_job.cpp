@@ -340,6 +340,17 @@ TEST_F(RunJob, BadInputExitsWithTwoAndNamesFileAndField) {
     expect_bad(run(out, {"--config", config.string()}), {config.string(), "/fusion/volume/resolution"});
   }
   {
+    SCOPED_TRACE("harmonic weights' options out of range");
+    for (const char* bad : {R"({"skin": {"seed_scale": 2.0}})", R"({"skin": {"seed_trim": 0.5}})",
+                            R"({"skin": {"depth_exponent": -1.0}})", R"({"skin": {"radius_falloff": -0.5}})",
+                            R"({"skin": {"method": "heat"}})"}) {
+      fs::path config = scratch("config-skin.json");
+      write_text(config, bad);
+      const std::string key = nlohmann::json::parse(bad)["skin"].begin().key();
+      expect_bad(run(out, {"--config", config.string()}), {config.string(), "/skin/" + key});
+    }
+  }
+  {
     SCOPED_TRACE("a cache path that is a file (a missing one is made: test_cli.cpp)");
     fs::path cache = scratch("cache-is-a-file");
     write_text(cache, "x");

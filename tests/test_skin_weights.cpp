@@ -371,3 +371,34 @@ TEST(SkinWeights, AdjacentBones) {
 }
 
 }  // namespace
+
+namespace {
+
+// skin_weights_from_bone_weights (the harmonic weights' skinning) on the fork, weights set
+// by hand: a vertex blends its voxel's weights over the bones the cut rule keeps joined
+// to its own bone, and never a bone the rule cuts apart from it.
+TEST(SkinWeightsFromBoneWeights, BlendsOnlyBonesTheCutRuleKeepsJoined) {
+  Fork f;
+  // Voxel 1: bones 0, 1, 2 weigh 0.5, 0.2, 0.3. Voxel 3: nothing positive.
+  const std::vector<std::vector<float>> w = {{0.f, 0.5f, 0.f, 0.f}, {0.f, 0.2f, 0.f, 0.f}, {0.f, 0.3f, 0.f, 0.f}};
+  f.add(f.centre(1), 1, 1);  // bone r->b: bones 1 and 2 are 2 edges apart
+  f.add(f.centre(1), 0, 1);  // bone r->a: joined to both others
+  f.add(f.centre(3), 2, 3);  // no weight reaches voxel 3
+  // Threshold 2 cuts bone 1 (r->b) from bone 2 (a->c): the first vertex keeps r only.
+  const SkinWeights cut = skin_weights_from_bone_weights(f.mesh, f.index, w, f.tree, 2);
+  EXPECT_NEAR(weight_of(cut, 0, 0), 1.0, 1e-6);  // joint r = bones 0 and 1
+  EXPECT_EQ(weight_of(cut, 0, 1), 0.0);          // joint a (bone a->c) is cut apart
+  EXPECT_NEAR(weight_of(cut, 1, 0), 0.7, 1e-6);  // bone r->a joins every bone
+  EXPECT_NEAR(weight_of(cut, 1, 1), 0.3, 1e-6);
+  EXPECT_NEAR(weight_of(cut, 2, 1), 1.0, 1e-6);  // nothing reaches: all on its own bone's joint (a)
+  // Threshold 3 joins all three: the first vertex blends a->c too.
+  const SkinWeights joined = skin_weights_from_bone_weights(f.mesh, f.index, w, f.tree, 3);
+  EXPECT_NEAR(weight_of(joined, 0, 0), 0.7, 1e-6);
+  EXPECT_NEAR(weight_of(joined, 0, 1), 0.3, 1e-6);
+  EXPECT_THROW(skin_weights_from_bone_weights(f.mesh, f.index, w, f.tree, 0), InternalError);
+  Mesh unlabelled = f.mesh;
+  unlabelled.bone[0] = -1;
+  EXPECT_THROW(skin_weights_from_bone_weights(unlabelled, f.index, w, f.tree, 3), InputError);
+}
+
+}  // namespace

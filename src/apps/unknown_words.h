@@ -19,24 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "skelseg/core/edit_distance.h"
+
 namespace skelseg {
 
 namespace detail {
-
-inline size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // The nearest of `valid` to `word` when it is a likely typo, else "".
 inline std::string nearest(const std::string& word, const std::vector<std::string>& valid) {

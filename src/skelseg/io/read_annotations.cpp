@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "skelseg/core/edit_distance.h"
 #include "skelseg/core/error.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/skeleton/skeleton_template.h"
@@ -14,21 +15,6 @@
 namespace skelseg {
 
 namespace {
-
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 // " (did you mean \"x\"?)" for the closest candidate that is plausibly a typo, else "".
 std::string suggestion(const std::string& name, const std::vector<std::string>& candidates) {

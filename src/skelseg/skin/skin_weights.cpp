@@ -62,6 +62,24 @@ std::string describe_vertex(const Mesh& mesh, size_t v) {
   return buf;
 }
 
+// Serially, before any work, so the error names the first bad vertex whatever the
+// scheduling: each vertex has a solid voxel and a bone (`reach` ends the message of a
+// vertex whose bone is -1: what did not reach its part of the solid).
+void check_vertices(const Mesh& mesh, const SolidIndex& index, size_t bones, const std::string& reach) {
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const int32_t b = mesh.bone[v];
+    const int32_t s = mesh.solid_voxel[v];
+    if (s < 0 || s >= index.size())
+      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has no solid voxel (id " +
+                          std::to_string(s) + ")");
+    if (b < 0)
+      throw InputError("skeleton", "", describe_vertex(mesh, v) + " lies in a part of the solid that no bone's " + reach);
+    if (size_t(b) >= bones)
+      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has bone " + std::to_string(b) + " of " +
+                          std::to_string(bones));
+  }
+}
+
 // Bone weights (candidates[i] weighs weight[i], summing to total) into the parent node's
 // joint of each bone (bones leaving one node add up), the strongest max_influences kept.
 void fold_into_joints(const std::vector<int>& candidates, const std::vector<double>& weight, double total,
@@ -117,20 +135,7 @@ SkinWeights skin_weights(const Mesh& mesh, const SolidIndex& index,
   // coordinates) a bone counts as "at" the vertex: it would otherwise take ~all anyway.
   constexpr double kAtSeed = 1e-6;  // m
 
-  // Serially first, so the error names the first bad vertex whatever the scheduling.
-  for (size_t v = 0; v < n; ++v) {
-    const int32_t b = mesh.bone[v];
-    const int32_t s = mesh.solid_voxel[v];
-    if (s < 0 || s >= index.size())
-      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has no solid voxel (id " +
-                          std::to_string(s) + ")");
-    if (b < 0)
-      throw InputError("skeleton", "", describe_vertex(mesh, v) +
-                       " lies in a part of the solid that no bone's distance field reaches");
-    if (size_t(b) >= bones.size())
-      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has bone " +
-                          std::to_string(b) + " of " + std::to_string(bones.size()));
-  }
+  check_vertices(mesh, index, bones.size(), "distance field reaches");
 
   SkinWeights out;
   out.joints.assign(n, {0, 0, 0, 0});
@@ -194,19 +199,7 @@ SkinWeights skin_weights_from_bone_weights(const Mesh& mesh, const SolidIndex& i
   const auto bones = tree.bones();
   const size_t n = mesh.vertex_count();
   const auto graph = bone_graph_distances(tree);
-  for (size_t v = 0; v < n; ++v) {
-    const int32_t b = mesh.bone[v];
-    const int32_t s = mesh.solid_voxel[v];
-    if (s < 0 || s >= index.size())
-      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has no solid voxel (id " +
-                          std::to_string(s) + ")");
-    if (b < 0)
-      throw InputError("skeleton", "", describe_vertex(mesh, v) +
-                       " lies in a part of the solid that no bone's seeds reach");
-    if (size_t(b) >= bones.size())
-      throw InternalError("skin_weights: " + describe_vertex(mesh, v) + " has bone " + std::to_string(b) + " of " +
-                          std::to_string(bones.size()));
-  }
+  check_vertices(mesh, index, bones.size(), "seeds reach");
   SkinWeights out;
   out.joints.assign(n, {0, 0, 0, 0});
   out.weights.assign(n, {0.f, 0.f, 0.f, 0.f});
