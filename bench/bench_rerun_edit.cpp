@@ -48,8 +48,8 @@ std::map<std::string, uintmax_t> files_under(const fs::path& dir) {
 }
 
 // The I/O floor of a run that writes files of these sizes: each made in fresh memory,
-// written with write(), fsync()ed and renamed into place, as run_job and the cache write
-// theirs (without the fsync() with sync = false), nothing computed. A run that must write
+// written with write(), fsync()ed (sync = true, as run_job writes the outputs; the cache
+// writes its entries without) and renamed into place, nothing computed. A run that must write
 // these bytes can be no faster than this on this machine. Best of `repeats` for each of two
 // schedules (every file on its own thread; two threads taking the files in turn).
 double io_floor_s(const std::vector<uintmax_t>& sizes, const fs::path& dir, int repeats, bool sync) {
@@ -183,9 +183,11 @@ int main(int argc, char** argv) {
     return sum;
   };
   const fs::path floor_dir = work / "io-floor";
-  const double floor_s = io_floor_s(all_files, floor_dir, 5, true);
+  // The outputs are fsynced (run_job), the cache entries not (pipeline/cache.h, since issue
+  // 26 item 7): the edit's floor is the two written as they are.
   const double floor_outputs_s = io_floor_s(output_files, floor_dir, 5, true);
-  const double floor_cache_s = io_floor_s(cache_files, floor_dir, 5, true);
+  const double floor_cache_s = io_floor_s(cache_files, floor_dir, 5, false);
+  const double floor_s = floor_outputs_s + floor_cache_s;
   const double floor_nosync_s = io_floor_s(all_files, floor_dir, 5, false);
 
   nlohmann::json slow = nlohmann::json::array();

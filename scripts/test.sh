@@ -4,6 +4,8 @@
 # (scripts/test_sanitizers.sh: the whole suite and every fuzz target under ASan+UBSan, the
 # parallel parts under TSan). SKELSEG_SANITIZERS=0 skips the sanitizer stage (a quick local
 # run; CI never sets it); SKELSEG_TEST_DOCKER=1 adds the container image's test.
+# With CI=true (.ci/run sets it) a test that skips without being allowed to in
+# tests/allowed_skips.txt fails the run (scripts/check_skips.sh).
 # Exit code: non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,7 +19,9 @@ fi
 build=${SKELSEG_BUILD_DIR:-build}
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKELSEG_WERROR=ON "${launcher[@]}" >/dev/null
 cmake --build "$build" --parallel "$(nproc)"
-(cd "$build" && ctest --output-on-failure --timeout 900 -j "$(nproc)")
+(cd "$build" && ctest --output-on-failure --timeout 900 -j "$(nproc)") 2>&1 | tee "$build/ctest-output.txt"
+# Every skip with its reason; with CI=true one not in tests/allowed_skips.txt fails the run.
+bash scripts/check_skips.sh release "$build"
 echo "== release suite done $(date -u +%H:%M:%S)"
 # CI's times for this stage (about 19 minutes with a warm ccache, 45-50 cold):
 # bench/README.md, "The sanitizer stage of CI".

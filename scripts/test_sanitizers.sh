@@ -33,7 +33,8 @@ cmake -S . -B "$asan" "${common[@]}" -DSKELSEG_FUZZ=ON >/dev/null
 time cmake --build "$asan" --parallel "$jobs"
 bash fuzz/make_corpora.sh "$asan"
 stamp "test $asan"
-time (cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs")
+time (cd "$asan" && ctest --output-on-failure --timeout 1800 -j "$jobs") 2>&1 | tee "$asan/ctest-output.txt"
+bash scripts/check_skips.sh asan "$asan"
 
 # ThreadSanitizer: the executables of the parallel parts and the binaries they run.
 tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
@@ -68,5 +69,7 @@ if [ ${#pin[@]} -eq 0 ]; then
 fi
 stamp "test $tsan"
 # Only the built executables' tests (the others are listed as <name>_NOT_BUILT).
-time (cd "$tsan" && "${pin[@]}" ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$')
+time (cd "$tsan" && "${pin[@]}" ctest --output-on-failure --timeout 1800 -j "$jobs" -E '_NOT_BUILT$') 2>&1 |
+  tee "$tsan/ctest-output.txt"
+bash scripts/check_skips.sh tsan "$tsan"
 stamp "done"

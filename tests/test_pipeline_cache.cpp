@@ -223,6 +223,9 @@ TEST(PipelineCache, CorruptEntriesAreMissesThenRewritten) {
        }},
       {"truncate", [&] { fs::resize_file(data, fs::file_size(data) - 1); }},
       {"empty data", [&] { fs::resize_file(data, 0); }},
+      // What a crash can leave of a file written without fsync: its size, its bytes zero.
+      {"zeroed data", [&] { skelseg::testing::write_text(data, std::string(fs::file_size(data), '\0')); }},
+      {"zeroed manifest", [&] { skelseg::testing::write_text(manifest, std::string(fs::file_size(manifest), '\0')); }},
       {"delete data", [&] { fs::remove(data); }},
       {"delete manifest", [&] { fs::remove(manifest); }},
       {"garbage manifest", [&] { skelseg::testing::write_text(manifest, "{not json"); }},

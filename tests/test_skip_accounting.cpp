@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 
 #include "support/testing.h"
 
@@ -106,6 +107,73 @@ TEST(SkipAccounting, PlainGtestMainHidesBrokenSetUp) {
   std::string output;
   auto outcomes = ctest_outcomes(project_skip_regex(), &output, SKELSEG_SETUP_FAILURE_PROBE_PLAIN);
   EXPECT_EQ(outcomes["broken_setup"], "Skipped") << output;
+}
+
+// With CI=true a skip not allowed in the allow-list fails the run (scripts/check_skips.sh),
+// naming the test and its reason; an allowed one, or any skip outside CI, passes. Run on a
+// real ctest of the probe: a GoogleTest skip and a script's SKIP_RETURN_CODE.
+TEST(SkipAccounting, CiFailsOnASkipItDoesNotAllow) {
+  ScratchDir dir("skip-check");
+  const std::string probe = cmake_string(SKELSEG_SETUP_FAILURE_PROBE);
+  skelseg::testing::write_text(
+      dir / "CTestTestfile.cmake",
+      "add_test(real_skip " + probe + " --gtest_filter=RealSkip.*)\n"
+      "set_tests_properties(real_skip PROPERTIES SKIP_REGULAR_EXPRESSION " + cmake_string(project_skip_regex()) + ")\n"
+      "add_test(no_tool bash -c \"echo no frobnicator on this machine; exit 77\")\n"
+      "set_tests_properties(no_tool PROPERTIES SKIP_RETURN_CODE 77)\n"
+      "add_test(passing " + probe + " --gtest_filter=Passing.*)\n");
+  const std::string d = quoted(dir.path().string());
+  auto ran = run_shell("cd " + d + " && " + quoted(SKELSEG_CTEST) + " > ctest-output.txt 2>&1");
+  ASSERT_EQ(ran.exit_code, 0) << ran.output;
+  const std::string script = quoted((skelseg::testing::repo_dir() / "scripts" / "check_skips.sh").string());
+  auto check = [&](const std::string& ci, const std::string& allowed) {
+    skelseg::testing::write_text(dir / "allowed.txt", "# allowed here\n" + allowed);
+    return run_shell("CI=" + ci + " SKELSEG_ALLOWED_SKIPS=" + quoted((dir / "allowed.txt").string()) + " bash " +
+                     script + " release " + d + " 2>&1");
+  };
+
+  auto none_allowed = check("true", "");
+  EXPECT_EQ(none_allowed.exit_code, 1) << none_allowed.output;
+  EXPECT_NE(none_allowed.output.find("real_skip: probe: a tool is missing"), std::string::npos) << none_allowed.output;
+  EXPECT_NE(none_allowed.output.find("no_tool: no frobnicator on this machine"), std::string::npos)
+      << none_allowed.output;
+  EXPECT_EQ(none_allowed.output.find("passing"), std::string::npos) << none_allowed.output;
+
+  auto one_allowed = check("true", "release real_skip opt-in\n");
+  EXPECT_EQ(one_allowed.exit_code, 1) << one_allowed.output;
+  EXPECT_NE(one_allowed.output.find("NOT ALLOWED IN CI (release): no_tool"), std::string::npos) << one_allowed.output;
+  EXPECT_EQ(one_allowed.output.find("NOT ALLOWED IN CI (release): real_skip"), std::string::npos)
+      << one_allowed.output;
+
+  auto both_allowed = check("true", "release real_skip opt-in\n* no_tool any build\n");
+  EXPECT_EQ(both_allowed.exit_code, 0) << both_allowed.output;
+  // Allowed for another build only: still a failure in this one.
+  auto other_build = check("true", "asan real_skip opt-in\n* no_tool any build\n");
+  EXPECT_EQ(other_build.exit_code, 1) << other_build.output;
+  // Outside CI a skip stays a skip, and is still listed with its reason.
+  auto local = check("false", "");
+  EXPECT_EQ(local.exit_code, 0) << local.output;
+  EXPECT_NE(local.output.find("no_tool: no frobnicator on this machine"), std::string::npos) << local.output;
+}
+
+// The committed allow-list names only tests that exist, each with a reason.
+TEST(SkipAccounting, AllowedSkipsNameRealTestsWithAReason) {
+  const std::string text = skelseg::testing::read_text(skelseg::testing::repo_dir() / "tests" / "allowed_skips.txt");
+  auto listed = run_shell("cd " + quoted(SKELSEG_BUILD_DIR) + " && " + quoted(SKELSEG_CTEST) + " -N 2>/dev/null");
+  std::istringstream lines(text);
+  std::string line;
+  int entries = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string kind, name, reason;
+    words >> kind >> name >> reason;
+    EXPECT_TRUE(kind == "*" || kind == "release" || kind == "asan" || kind == "tsan") << line;
+    EXPECT_FALSE(reason.empty()) << "no reason given: " << line;
+    EXPECT_NE(listed.output.find(": " + name + "\n"), std::string::npos) << "no such test: " << line;
+    ++entries;
+  }
+  EXPECT_GT(entries, 0);
 }
 
 }  // namespace

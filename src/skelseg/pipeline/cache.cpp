@@ -66,14 +66,6 @@ std::string temp_name() {
   return s.str();
 }
 
-bool fsync_directory(const fs::path& dir) {
-  int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return false;
-  bool ok = ::fsync(fd) == 0;
-  ::close(fd);
-  return ok;
-}
-
 // Reads a whole file into `out` with one allocation and one copy (a cached TSDF is tens
 // of MB: growing a stream buffer and copying it out cost a third of a warm rerun);
 // false when it cannot be opened or read whole.
@@ -184,7 +176,10 @@ bool StageCache::write_atomically(const fs::path& target, const std::string& byt
     p += n;
     left -= static_cast<size_t>(n);
   }
-  if (ok && ::fsync(fd) != 0) ok = false;
+  // No fsync (issue 26 item 7): a read re-checks the entry's digest, so an entry a crash
+  // tore is a miss and is recomputed, never a wrong result (as ccache's are); the fsync was
+  // most of an edit's I/O (77-86 ms with it, 26-31 ms without, for the same 77.5 MB). The
+  // job's output folder, which nothing re-checks, keeps its fsync (write_file_atomically.h).
   int saved = errno;
   if (::close(fd) != 0) ok = false;
   if (ok && ::rename(tmp.c_str(), target.c_str()) != 0) {
@@ -196,7 +191,6 @@ bool StageCache::write_atomically(const fs::path& target, const std::string& byt
     fs::remove(tmp, ec);
     return false;
   }
-  fsync_directory(target.parent_path());
   return true;
 }
 

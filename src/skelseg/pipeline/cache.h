@@ -9,7 +9,8 @@
 //   objects/<k0k1>/<key>.manifest.json   type, data size + digest, output digest, counts
 //   index/<scope>/<node>/<item>.json     the last key's ingredients, to explain misses
 //   tmp/<host>.<pid>.<random>            files being written
-// Every file is written to tmp/, fsynced, renamed into place, and its directory fsynced.
+// Every file is written to tmp/ and renamed into place (not fsynced: a read re-checks the
+// digest, so an entry torn by a crash is a miss, never a wrong result).
 // The data goes first and the manifest last: the manifest is the commit point. A read
 // re-checks the data's size and digest against the manifest; any mismatch, missing piece
 // or unparsable manifest is reported as corrupt (a miss), never an exception. Entries are
@@ -95,7 +96,7 @@ class StageCache {
                                    const std::string& item) const;
 
  private:
-  // Writes `bytes` to tmp/, fsyncs, renames onto `target`, fsyncs target's directory.
+  // Writes `bytes` to tmp/ and renames it onto `target` (no fsync: see above).
   bool write_atomically(const std::filesystem::path& target, const std::string& bytes) const;
   std::filesystem::path dir_;
 };

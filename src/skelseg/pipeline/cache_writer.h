@@ -1,7 +1,7 @@
 // Writes stage cache entries on a background thread, so that a stage's consumers start
-// while its entry is written and fsynced. On this machine the fsyncs of a one-node edit
-// rerun (about 70 of them: data, manifest and index files, and their folders) waited
-// 0.26 s on the disk, all of it on the critical path before this.
+// while its entry is written. On this machine the fsyncs of a one-node edit rerun (about
+// 70 of them, when cache entries were still fsynced, before issue 26 item 7) waited 0.26 s
+// on the disk, all of it on the critical path before this.
 //
 // In : entries (key + CacheEntry with its serialized data) and index records, for one
 //      StageCache. Out: the same files StageCache::store / remember write, in the order
@@ -13,7 +13,7 @@
 // Memory stays bounded: at most `max_queued_bytes` of entry data waits in memory; a
 //   producer whose entry would exceed it waits for the queue to drain, and an entry larger
 //   than the bound is written by its producer directly (a 256^3 TSDF is not held twice).
-// A plain std::thread, not a TBB task: it blocks in write() and fsync(), and a blocked TBB
+// A plain std::thread, not a TBB task: it blocks in write() and rename(), and a blocked TBB
 // worker is a core taken from the stages.
 #pragma once
 
