@@ -1,7 +1,7 @@
 // The model-aligned fusion grid: its axes are the model's, the ground sits a whole
 // number of voxels above its bottom, it holds the skeleton, and a node outside it is
 // an error naming that node.
-#include "skelseg/fusion/choose_model_grid.h"
+#include "skelseg/skeleton/choose_model_grid.h"
 
 #include <gtest/gtest.h>
 

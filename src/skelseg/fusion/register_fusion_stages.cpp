@@ -83,19 +83,6 @@ StageResult fuse_into(const Scan& scan, const VolumeGrid& grid, const FuseOption
 }
 }  // namespace
 
-std::string ArtifactTraits<ModelFrame>::serialize(const ModelFrame& frame) {
-  nlohmann::json j = {{"world_to_model", json_of(frame.world_to_model)}, {"grid", json_of(frame.grid)}};
-  return j.dump();
-}
-
-ModelFrame ArtifactTraits<ModelFrame>::deserialize(const std::string& bytes) {
-  nlohmann::json j = nlohmann::json::parse(bytes);
-  ModelFrame frame;
-  frame.world_to_model = isometry_of(j.at("world_to_model"));
-  frame.grid = volume_grid_of(j.at("grid"));
-  return frame;
-}
-
 void register_fusion_stages(StageRegistry& registry) {
   registry.add_type<TsdfVolume>();
   registry.add_type<ModelFrame>();

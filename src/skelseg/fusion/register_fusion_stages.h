@@ -18,7 +18,7 @@
 
 #include "skelseg/core/scan.h"
 #include "skelseg/core/volume.h"
-#include "skelseg/fusion/choose_model_grid.h"
+#include "skelseg/skeleton/register_skeleton_stages.h"  // ModelFrame, the fusion grid
 #include "skelseg/fusion/integrate_frame.h"
 #include "skelseg/pipeline/artifact.h"
 #include "skelseg/pipeline/stage_registry.h"
@@ -30,13 +30,6 @@ struct ArtifactTraits<TsdfVolume> {
   static constexpr const char* type = "tsdf_volume";
   static std::string serialize(const TsdfVolume& volume);
   static TsdfVolume deserialize(const std::string& bytes);
-};
-
-template <>
-struct ArtifactTraits<ModelFrame> {
-  static constexpr const char* type = "model_frame";
-  static std::string serialize(const ModelFrame& frame);
-  static ModelFrame deserialize(const std::string& bytes);
 };
 
 // The integration options of the "fusion" section, and the world cube's "volume" options.

@@ -1,6 +1,6 @@
 // The meshing stage and the Mesh artifact.
 //
-//   mesh_with_cuts  (clean, fuse, index, segment, skeleton, frame) -> Mesh
+//   mesh_with_cuts  (clean, colors, index, segment, skeleton, frame) -> Mesh
 //     options section "mesh": cut_gap_voxels, min_part_voxels (mesh_with_cuts.h),
 //     bone_by_shape (default true: each vertex's bone re-judged by the bone shapes of
 //     the "skeleton" input, relabel_by_bone_shapes.h) and bone_by_shape_margin_voxels

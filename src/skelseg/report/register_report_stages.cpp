@@ -11,7 +11,6 @@
 #include "skelseg/report/render_mesh_views.h"
 #include "skelseg/report/render_node_frames.h"
 #include "skelseg/report/render_removed_voxels.h"
-#include "skelseg/report/render_report_figures.h"
 #include "skelseg/report/render_test_poses.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/skin/register_skin_stages.h"
@@ -77,30 +76,6 @@ ReportFigureOptions figure_options(const nlohmann::json& o) {
 void register_report_stages(StageRegistry& registry) {
   registry.add_type<ReportFigures>();
   const nlohmann::json image_size = {{"image_size", ReportFigureOptions{}.image_size}};
-  {
-    // All four sections in one stage (pipelines written before the sections were stages).
-    Stage s;
-    s.name = "report_figures";
-    s.version = 2;  // 2: removed voxels from surface_colors, not the whole TSDF (same pictures)
-    s.options_section = "report";
-    s.default_options = {{"image_size", ReportFigureOptions{}.image_size},
-                         {"node_frames", ReportFigureOptions{}.node_frames}};
-    s.inputs = {{"rig", artifact_type<Rig>()},           {"clean", artifact_type<CleanVolume>()},
-                {"colors", artifact_type<SurfaceColors>()}, {"index", artifact_type<SolidIndex>()},
-                {"segment", artifact_type<Segmentation>()}, {"scan", artifact_type<Scan>()},
-                {"annotations", artifact_type<Annotations>()}, {"skeleton", artifact_type<Skeleton3d>()},
-                {"frame", artifact_type<ModelFrame>()}};
-    s.output_type = artifact_type<ReportFigures>();
-    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
-      const ReportFigureInputs inputs{in.value<Rig>("rig"),           in.value<CleanVolume>("clean"),
-                                      in.value<SurfaceColors>("colors"), in.value<SolidIndex>("index"),
-                                      in.value<Segmentation>("segment"), in.value<Scan>("scan"),
-                                      in.value<Annotations>("annotations"), in.value<Skeleton3d>("skeleton"),
-                                      in.value<ModelFrame>("frame").world_to_model};
-      return figures_result(ReportFigures{render_report_figures(inputs, figure_options(o))});
-    };
-    registry.add(std::move(s));
-  }
   {
     Stage s;
     s.name = "report_mesh_views";

@@ -10,9 +10,8 @@
 //                          -> ReportFigures of one section each (render_node_frames.h, ...)
 //   join_report_figures    (mesh_views, removed_voxels, node_frames, test_poses)
 //                          -> ReportFigures: the four in page order, for report.html
-//   report_figures         (rig, clean, colors, index, segment, scan, annotations, skeleton,
-//                          frame) -> all four sections at once (render_report_figures.h),
-//                          for pipelines written before the sections were stages.
+// (The one stage that rendered all four sections at once, report_figures, was run by no
+// shipped pipeline and was removed in issue 26 item 6: a pipeline naming it is refused.)
 //     options section "report": image_size (all but node frames), node_frames.
 #pragma once
 

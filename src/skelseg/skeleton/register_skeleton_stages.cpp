@@ -11,6 +11,19 @@
 
 namespace skelseg {
 
+std::string ArtifactTraits<ModelFrame>::serialize(const ModelFrame& frame) {
+  nlohmann::json j = {{"world_to_model", json_of(frame.world_to_model)}, {"grid", json_of(frame.grid)}};
+  return j.dump();
+}
+
+ModelFrame ArtifactTraits<ModelFrame>::deserialize(const std::string& bytes) {
+  nlohmann::json j = nlohmann::json::parse(bytes);
+  ModelFrame frame;
+  frame.world_to_model = isometry_of(j.at("world_to_model"));
+  frame.grid = volume_grid_of(j.at("grid"));
+  return frame;
+}
+
 std::string ArtifactTraits<Skeleton3d>::serialize(const Skeleton3d& s) {
   nlohmann::json nodes = nlohmann::json::array();
   for (const SkeletonNode3d& n : s.nodes) {

@@ -10,7 +10,7 @@
 // model_frame (options section "fusion", version 1)
 //   In : scan (for its volume hint), annotations (to name nodes in errors), ground
 //   (GroundPlane), skeleton. Out: model_frame
-//   (world_to_model and the model-aligned fusion grid, fusion/choose_model_grid.h).
+//   (world_to_model and the model-aligned fusion grid, choose_model_grid.h).
 //   Options: volume.size_m 0.25, volume.resolution 128, volume.use_scan_hint true (the
 //     scan's hint gives size and resolution; the cube is always placed on the ground
 //     around the skeleton), volume.below_ground_voxels 3.
@@ -22,6 +22,7 @@
 #include "skelseg/pipeline/artifact.h"
 #include "skelseg/pipeline/stage_registry.h"
 #include "skelseg/skeleton/build_skeleton.h"
+#include "skelseg/skeleton/choose_model_grid.h"
 
 namespace skelseg {
 
@@ -35,6 +36,13 @@ struct ArtifactTraits<Skeleton3d> {
   // and "nodes" (those, positions and reprojection errors: no radii). Anything else: the
   // whole digest.
   static std::string digest_for(const Skeleton3d& skeleton, const std::string& item);
+};
+
+template <>
+struct ArtifactTraits<ModelFrame> {
+  static constexpr const char* type = "model_frame";
+  static std::string serialize(const ModelFrame& frame);
+  static ModelFrame deserialize(const std::string& bytes);
 };
 
 void register_skeleton_stages(StageRegistry& registry);

@@ -1,4 +1,4 @@
-#include "skelseg/fusion/choose_model_grid.h"
+#include "skelseg/skeleton/choose_model_grid.h"
 
 #include <algorithm>
 #include <cmath>
