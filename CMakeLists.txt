@@ -54,7 +54,17 @@ file(READ ${CMAKE_SOURCE_DIR}/pipelines/scan_to_rig.json SKELSEG_PIPELINE_SCAN_T
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/pipelines/scan_to_rig.json)
 configure_file(${CMAKE_SOURCE_DIR}/src/skelseg/job/builtin_pipelines.cpp.in
   ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp @ONLY)
-add_library(libskelseg STATIC ${SKELSEG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp)
+# Each stage's code identity, in its cache key (pipeline/stage_code_digest.h): regenerated
+# when any library source changes, rewritten only when a digest does.
+file(GLOB_RECURSE SKELSEG_LIB_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/skelseg/*.h)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/stage_code_digests.cpp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/src
+    -DOUTPUT=${CMAKE_BINARY_DIR}/generated/stage_code_digests.cpp
+    -P ${CMAKE_SOURCE_DIR}/cmake/stage_code_digests.cmake
+  DEPENDS ${SKELSEG_LIB_SOURCES} ${SKELSEG_LIB_HEADERS} ${CMAKE_SOURCE_DIR}/cmake/stage_code_digests.cmake
+  COMMENT "Stage code digests" VERBATIM)
+add_library(libskelseg STATIC ${SKELSEG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp
+  ${CMAKE_BINARY_DIR}/generated/stage_code_digests.cpp)
 set_target_properties(libskelseg PROPERTIES OUTPUT_NAME skelseg)
 target_include_directories(libskelseg PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(libskelseg PRIVATE ${SKELSEG_WARNINGS})
@@ -122,7 +132,7 @@ if(SKELSEG_BUILD_TESTS)
   add_executable(skelseg_setup_failure_probe_plain ${CMAKE_SOURCE_DIR}/tests/support/setup_failure_probe.cpp)
   target_link_libraries(skelseg_setup_failure_probe_plain PRIVATE GTest::gtest_main)
   target_compile_definitions(skelseg_testing PUBLIC SKELSEG_BUILD_DIR="${CMAKE_BINARY_DIR}"
-    SKELSEG_CTEST="${CMAKE_CTEST_COMMAND}" SKELSEG_SETUP_FAILURE_PROBE="$<TARGET_FILE:skelseg_setup_failure_probe>"
+    SKELSEG_CTEST="${CMAKE_CTEST_COMMAND}" SKELSEG_CMAKE="${CMAKE_COMMAND}" SKELSEG_SETUP_FAILURE_PROBE="$<TARGET_FILE:skelseg_setup_failure_probe>"
     SKELSEG_SETUP_FAILURE_PROBE_PLAIN="$<TARGET_FILE:skelseg_setup_failure_probe_plain>")
   foreach(src ${SKELSEG_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)

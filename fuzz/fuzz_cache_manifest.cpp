@@ -9,7 +9,7 @@
 namespace skelseg::fuzz {
 
 int fuzz_cache_manifest(const uint8_t* data, size_t size) {
-  static const CacheKey key{"fuse", 1, R"({"truncation":4})", {"0123456789abcdef0123456789abcdef"}, ""};
+  static const CacheKey key{"fuse", 1, R"({"truncation":4})", {"0123456789abcdef0123456789abcdef"}, "", ""};
   // A fixed key (fuzz/make_corpora.sh writes it into the seeds' manifests).
   static const std::string hex = "00112233445566778899aabbccddeeff";
   const std::filesystem::path dir = scratch_dir() / "cache";

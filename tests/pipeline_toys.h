@@ -106,8 +106,9 @@ inline Stage unary_stage(const std::string& name, std::function<double(double, c
   return s;
 }
 
-// Registers the toy types and stages. `version_bump` raises square's version.
-inline void register_toys(skelseg::StageRegistry& r, int square_version = 1) {
+// Registers the toy types and stages. `square_version` and `square_code` set square's
+// version and code identity (a test file's stages have none of their own).
+inline void register_toys(skelseg::StageRegistry& r, int square_version = 1, const std::string& square_code = "") {
   r.add_type<Number>();
   r.add_type<NumberList>();
 
@@ -128,6 +129,7 @@ inline void register_toys(skelseg::StageRegistry& r, int square_version = 1) {
       "square", [](double x, const json& o) { return std::min(x * x, o.at("max").get<double>()); }, "square",
       {{"max", 1e9}});
   square.version = square_version;
+  square.code = square_code;
   r.add(square);
 
   Stage per_item;

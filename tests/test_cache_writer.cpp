@@ -34,7 +34,7 @@ TEST(CacheWriter, QueuedEntriesAreWholeOnDiskAfterWait) {
   StageCache cache(dir.path());
   CacheWriter writer(cache);
   for (int i = 0; i < 200; ++i) writer.store(key_of(i), entry_of(std::string(size_t(1000 + i), char('a' + i % 26))));
-  CacheKey key{"stage", 3, "{}", {"d1"}, "item"};
+  CacheKey key{"stage", 3, "{}", {"d1"}, "item", ""};
   writer.remember("scope", "node", "item", key);
   writer.wait();
   for (int i = 0; i < 200; ++i) {

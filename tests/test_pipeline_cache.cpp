@@ -61,9 +61,9 @@ fs::path fresh_dir(const fs::path& p) {
 }
 
 struct CachedToys {
-  explicit CachedToys(const std::string& name, int square_version = 1)
+  explicit CachedToys(const std::string& name, int square_version = 1, const std::string& square_code = "")
       : dir(name), cache(fresh_dir(dir / "cache")) {
-    toys::register_toys(registry, square_version);
+    toys::register_toys(registry, square_version, square_code);
     pipeline = parse_pipeline(json::parse(kToyPipeline), "p.json", registry, kSources);
   }
   // read_all: every output is read before run_pipeline returns (the tests read them all),
@@ -206,6 +206,27 @@ TEST(PipelineCache, StageVersionChangeAndEvictionAreNamed) {
   }
 }
 
+// The stage's code identity is in its key (issue 26 item 5): an upgrade that changed a
+// stage's code misses it, by name, and hits everything whose code and inputs are the same.
+TEST(PipelineCache, ChangedStageCodeMissesAndIsNamed) {
+  skelseg::testing::ScratchDir shared("cache_code");
+  fs::create_directories(shared / "cache");
+  StageCache cache(shared / "cache");
+  RunSettings s;
+  s.cache = &cache;
+  CachedToys before("cache_code_before", 1, "code-before");
+  run_pipeline(before.pipeline, sources_with(default_list()), {}, s);
+  CachedToys same("cache_code_same", 1, "code-before");
+  for (const auto& [node, why] : outcome(run_pipeline(same.pipeline, sources_with(default_list()), {}, s)))
+    EXPECT_EQ(why, "hit") << node;
+  CachedToys after("cache_code_after", 1, "code-after");
+  auto o = outcome(run_pipeline(after.pipeline, sources_with(default_list()), {}, s));
+  EXPECT_EQ(o["c"], "code changed");
+  EXPECT_EQ(o["b"], "code changed");
+  EXPECT_EQ(o["d"], "hit");  // its input's content is the same
+  EXPECT_EQ(o["a"], "hit");
+}
+
 TEST(PipelineCache, CorruptEntriesAreMissesThenRewritten) {
   CachedToys t("cache_corrupt");
   PipelineResult first = t.run();
@@ -326,7 +347,7 @@ TEST(PipelineCache, StoreTakesBackTheDataWhenTheManifestCannotBeWritten) {
 }
 
 TEST(PipelineCache, ExplainMissComparesIngredients) {
-  CacheKey k{"square", 1, R"({"max":1.0})", {"d1"}, ""};
+  CacheKey k{"square", 1, R"({"max":1.0})", {"d1"}, "", ""};
   json prev = k.index_record();
   EXPECT_EQ(explain_miss(nullptr, k), "new");
   EXPECT_EQ(explain_miss(prev, k), "evicted");
@@ -341,6 +362,11 @@ TEST(PipelineCache, ExplainMissComparesIngredients) {
   CacheKey i = k;
   i.inputs = {"d2"};
   EXPECT_EQ(explain_miss(prev, i), "input changed");
+  CacheKey c = k;
+  c.code = "another code";
+  c.options = "{}";
+  EXPECT_EQ(explain_miss(prev, c), "code changed");
+  EXPECT_NE(k.hex(), c.hex());
   CacheKey other = k;
   other.stage = "add";
   EXPECT_EQ(explain_miss(prev, other), "new");

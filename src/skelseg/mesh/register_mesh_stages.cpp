@@ -11,7 +11,6 @@
 #include "skelseg/core/json_reader.h"
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/segment/register_segment_stages.h"
-#include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/mesh/check_mesh_edges.h"
 #include "skelseg/mesh/mesh_with_cuts.h"
 #include "skelseg/mesh/relabel_by_bone_shapes.h"

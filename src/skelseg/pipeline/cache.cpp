@@ -100,20 +100,21 @@ std::string CacheKey::hex() const {
   d.text("skelseg-stage-key/1").text(stage).u64(static_cast<uint64_t>(stage_version)).text(options);
   d.u64(inputs.size());
   for (const auto& i : inputs) d.text(i);
-  d.text(item);
+  d.text(item).text(code);
   return d.hex();
 }
 
 nlohmann::json CacheKey::index_record() const {
   return {{"format", kIndexFormat}, {"key", hex()},          {"stage", stage},
           {"stage_version", stage_version}, {"options_digest", options_digest()},
-          {"inputs", inputs}, {"item", item}};
+          {"inputs", inputs}, {"item", item}, {"code", code}};
 }
 
 std::string explain_miss(const nlohmann::json& previous, const CacheKey& now) {
   if (!previous.is_object() || string_field(previous, "stage") != now.stage) return "new";
   if (string_field(previous, "key") == now.hex()) return "evicted";
   if (integer_field(previous, "stage_version", -1) != now.stage_version) return "stage version changed";
+  if (string_field(previous, "code") != now.code) return "code changed";
   if (string_field(previous, "options_digest") != now.options_digest()) return "options changed";
   return "input changed";
 }

@@ -1,8 +1,8 @@
 // The content-addressed stage cache on disk (safe to share over NFS by many processes).
 //
-// Key = XXH3-128 of (stage name, stage version, canonical JSON of the options the stage
-// reads, its inputs' content digests (a fan-out item: each input's digest_for(item)),
-// the item name). Keying on input content, not on upstream keys, gives early cut-off.
+// Key = XXH3-128 of (stage name, stage version, the stage's code identity
+// (stage_code_digest.h), canonical JSON of the options the stage reads, its inputs'
+// content digests (a fan-out item: each input's digest_for(item)), the item name). Keying on input content, not on upstream keys, gives early cut-off.
 //
 // Layout under DIR:
 //   objects/<k0k1>/<key>.data            the serialized artifact
@@ -17,7 +17,7 @@
 // never rewritten in place; concurrent writers of one key are safe because renames are
 // atomic and a reader trusts only data that matches the manifest it read.
 //
-// Miss reasons (explain_miss): "new", "stage version changed", "options changed",
+// Miss reasons (explain_miss): "new", "stage version changed", "code changed", "options changed",
 // "input changed" (compared with the index record of the same node and item), "corrupt"
 // (the entry failed its check) and "evicted" (the same key ran before but its entry is gone).
 #pragma once
@@ -36,6 +36,7 @@ struct CacheKey {
   std::string options;              // canonical JSON (nlohmann dump: keys sorted)
   std::vector<std::string> inputs;  // content digests, in input order
   std::string item;                 // "" for a stage that runs once
+  std::string code;                 // the stage's code identity ("" when it has none)
 
   std::string hex() const;             // the key: 32 hex characters
   std::string options_digest() const;  // of `options`

@@ -382,6 +382,7 @@ class Runner {
     if (cache) {
       key.stage = stage.name;
       key.stage_version = stage.version;
+      key.code = stage.code;
       key.options = options.dump();
       key.item = item;
       for (size_t k = 0; k < inputs.size(); ++k) {

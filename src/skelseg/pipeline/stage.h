@@ -4,7 +4,10 @@
 //
 // A stage declares:
 //   name             registry name, e.g. "fuse_tsdf"
-//   version          bump when the output for the same inputs and options changes
+//   version          bump when the output for the same inputs and options changes for a
+//                    reason the code identity cannot see (the code itself is keyed: `code`)
+//   code             the stage's code identity (stage_code_digest.h); StageRegistry::add
+//                    fills it from the registering file when left empty
 //   options_section  its section in the config JSON (e.g. "fusion"); "" = no options
 //   default_options  a JSON object of every key it reads with its default; the config
 //                    may override these keys only (anything else is an InputError)
@@ -96,6 +99,7 @@ struct Stage {
 
   std::string name;
   int version = 1;
+  std::string code;
   std::string options_section;
   nlohmann::json default_options = nlohmann::json::object();
   std::vector<StageInputSpec> inputs;

@@ -2,9 +2,11 @@
 
 #include <set>
 
+#include "skelseg/pipeline/stage_code_digest.h"
+
 namespace skelseg {
 
-void StageRegistry::add(Stage stage) {
+void StageRegistry::add(Stage stage, const char* registered_in) {
   auto bad = [&](const std::string& why) {
     throw InternalError("stage '" + stage.name + "' cannot be registered: " + why);
   };
@@ -14,6 +16,7 @@ void StageRegistry::add(Stage stage) {
   if (stage.output_type.empty()) bad("it has no output type");
   if (stage.version < 0) bad("its version is negative");
   if (!stage.default_options.is_object()) bad("its default options are not a JSON object");
+  if (stage.code.empty() && registered_in) stage.code = stage_code_digest(registered_in);
   if (stage.options_section.empty() && !stage.default_options.empty()) {
     bad("it has default options but no options section");
   }

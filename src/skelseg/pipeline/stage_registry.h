@@ -25,7 +25,9 @@ using ArtifactDeserializer =
 
 class StageRegistry {
  public:
-  void add(Stage stage);
+  // `registered_in` (the calling file, by default) gives an empty stage.code its code
+  // identity (stage_code_digest.h).
+  void add(Stage stage, const char* registered_in = __builtin_FILE());
   void add_type(const std::string& type, ArtifactDeserializer deserialize);
   // A ValueArtifact<T> type, read back with ArtifactTraits<T>::deserialize.
   template <class T>

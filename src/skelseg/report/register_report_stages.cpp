@@ -5,7 +5,6 @@
 #include "skelseg/core/json_reader.h"
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/segment/register_segment_stages.h"
-#include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/artifact_types.h"
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/report/render_mesh_views.h"

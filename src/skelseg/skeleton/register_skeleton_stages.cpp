@@ -5,7 +5,6 @@
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/fusion/choose_volume_grid.h"
-#include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/artifact_types.h"
 #include "skelseg/skeleton/model_frame.h"
 
