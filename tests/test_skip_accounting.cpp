@@ -156,6 +156,12 @@ TEST(SkipAccounting, CiFailsOnASkipItDoesNotAllow) {
   EXPECT_NE(local.output.find("no_tool: no frobnicator on this machine"), std::string::npos) << local.output;
 }
 
+#if defined(SKELSEG_SANITIZER_BUILD) || defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizerBuild = true;
+#else
+constexpr bool kSanitizerBuild = false;
+#endif
+
 // The committed allow-list names only tests that exist, each with a reason.
 TEST(SkipAccounting, AllowedSkipsNameRealTestsWithAReason) {
   const std::string text = skelseg::testing::read_text(skelseg::testing::repo_dir() / "tests" / "allowed_skips.txt");
@@ -170,7 +176,10 @@ TEST(SkipAccounting, AllowedSkipsNameRealTestsWithAReason) {
     words >> kind >> name >> reason;
     EXPECT_TRUE(kind == "*" || kind == "release" || kind == "asan" || kind == "tsan") << line;
     EXPECT_FALSE(reason.empty()) << "no reason given: " << line;
-    EXPECT_NE(listed.output.find(": " + name + "\n"), std::string::npos) << "no such test: " << line;
+    // Entries for this kind of build (or any) name a test this build has.
+    if (kind == "*" || (kind == "release") == !kSanitizerBuild) {
+      EXPECT_NE(listed.output.find(": " + name + "\n"), std::string::npos) << "no such test: " << line;
+    }
     ++entries;
   }
   EXPECT_GT(entries, 0);
