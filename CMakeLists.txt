@@ -36,6 +36,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(meshoptimizer REQUIRED CONFIG)  # mesh/simplify_mesh.cpp (Debian: libmeshoptimizer-dev)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 # OpenNI2 (Debian's libopenni2-dev, no CMake or pkg-config file): live capture.
@@ -72,7 +73,8 @@ target_compile_definitions(libskelseg PUBLIC SKELSEG_VERSION="${PROJECT_VERSION}
   SKELSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(libskelseg PUBLIC
   Eigen3::Eigen ${OpenCV_LIBS} TBB::tbb OpenVDB::openvdb nlohmann_json::nlohmann_json
-  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF ${OPENNI2_LIBRARY} PNG::PNG JPEG::JPEG ZLIB::ZLIB)
+  spdlog::spdlog PkgConfig::XXHASH TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer ${OPENNI2_LIBRARY} PNG::PNG JPEG::JPEG
+  ZLIB::ZLIB)
 target_include_directories(libskelseg SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${OPENNI2_INCLUDE_DIR})
 
 # An OpenNI2 driver (OniDriverAPI) that serves a synthetic scan folder as a camera, so

@@ -4,10 +4,12 @@
 // (tools::volumeToMesh, marching cubes with no cuts, adaptivity 0) on the same signed
 // distance in the same run. Prints one JSON line: solid voxels, cut pairs, our time with
 // `threads` threads and with one, the peer's with `threads`, the ratio, and the split of
-// our time (mesh_with_cuts itself, normals, parts) and the output sizes.
+// our time (mesh_with_cuts itself, normals, parts) and the output sizes; before it, a line
+// timing the triangle budget (simplify_mesh.h) beside meshoptimizer alone on the whole mesh.
 // girth > 1 makes the humanoid chubby (toy_model.h): 1.55 is the paper's Bear_white2 size
 // (about 265k solid voxels at 128^3), as in bench_fast_marching.
 // Usage: bench_mesh_with_cuts [resolution=128] [threads=2] [repeats=5] [girth=1]
+#include <meshoptimizer.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/VolumeToMesh.h>
@@ -23,6 +25,7 @@
 #include "skelseg/distance/bone_seeds.h"
 #include "skelseg/mesh/connected_parts.h"
 #include "skelseg/mesh/mesh_with_cuts.h"
+#include "skelseg/mesh/simplify_mesh.h"
 #include "skelseg/mesh/vertex_normals.h"
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/segment/bone_graph_distances.h"
@@ -120,6 +123,23 @@ int main(int argc, char** argv) {
     openvdb::tools::volumeToMesh(*vdb, points, triangles, quads, 0.0, 0.0);
   });
 
+  // The triangle budget (simplify_mesh.h, the default 60000) against meshoptimizer alone on
+  // the whole mesh (no parts, no edge checks, no locked slits): what our care costs.
+  SimplifiedMesh simplified;
+  const double simplify_s = best_of(repeats, [&] { simplified = simplify_mesh(mesh, grid.voxel_size, {}); });
+  std::vector<unsigned> flat, out;
+  for (const auto& t : mesh.triangles) flat.insert(flat.end(), {unsigned(t[0]), unsigned(t[1]), unsigned(t[2])});
+  out.resize(flat.size());
+  size_t plain_indices = 0;
+  const float plain_error = float(grid.voxel_size / meshopt_simplifyScale(mesh.positions[0].data(), mesh.positions.size(), 12));
+  const double plain_s = best_of(repeats, [&] {
+    plain_indices = meshopt_simplify(out.data(), flat.data(), flat.size(), mesh.positions[0].data(), mesh.positions.size(),
+                                     12, size_t(SimplifyMeshOptions{}.target_triangles) * 3, plain_error, 0, nullptr);
+  });
+  std::printf(
+      "{\"simplified_triangles\": %zu, \"simplify_s\": %.4f, \"meshopt_whole_mesh_s\": %.4f, "
+      "\"meshopt_whole_mesh_triangles\": %zu, \"simplify_over_meshopt\": %.2f}\n",
+      simplified.mesh.triangles.size(), simplify_s, plain_s, plain_indices / 3, simplify_s / plain_s);
   std::printf(
       "{\"bench\": \"mesh_with_cuts\", \"resolution\": %d, \"girth\": %.2f, \"threads\": %d, \"solid_voxels\": %d, "
       "\"cut_pairs\": %lld, \"vertices\": %zu, \"triangles\": %zu, \"cut_triangles\": %lld, \"parts\": %d, "

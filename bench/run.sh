@@ -91,11 +91,15 @@ PY
         echo "$mine"
         /usr/bin/python3 - "$mine" <<'PY'
 import json, sys
-m = json.loads(sys.argv[1])
+m = {}
+for line in sys.argv[1].splitlines():
+    m.update(json.loads(line))
 print(f"mesh with cuts {m['resolution']}^3 girth {m['girth']}, {m['solid_voxels']} solid voxels, {m['cut_pairs']} cut pairs: "
       f"{m['mesh_s'] * 1000:.0f} ms ({m['threads']} threads), {m['mesh_1thread_s'] * 1000:.0f} ms (1 thread), "
       f"{m['triangles']} triangles; OpenVDB volumeToMesh {m['openvdb_volume_to_mesh_s'] * 1000:.0f} ms "
-      f"({m['openvdb_quads']} quads): ours / OpenVDB = {m['ours_over_openvdb']:.1f}")
+      f"({m['openvdb_quads']} quads): ours / OpenVDB = {m['ours_over_openvdb']:.1f}; "
+      f"simplified to {m['simplified_triangles']} triangles in {m['simplify_s'] * 1000:.0f} ms, meshoptimizer alone "
+      f"on the whole mesh {m['meshopt_whole_mesh_s'] * 1000:.0f} ms: {m['simplify_over_meshopt']:.2f}x")
 PY
       done
       ;;

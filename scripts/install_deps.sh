@@ -9,6 +9,7 @@ build_packages=(
   libeigen3-dev libopencv-dev libopenvdb-dev libtbb-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libcli11-dev libxxhash-dev
   libtinygltf-dev libboost-iostreams-dev
+  libmeshoptimizer-dev  # the triangle budget (src/skelseg/mesh/simplify_mesh.cpp)
   libopenni2-dev libopencv-contrib-dev
   libpng-dev libjpeg62-turbo-dev zlib1g-dev  # our PNG/JPEG codec (src/skelseg/io/decode_*.cpp)
   libjemalloc-dev  # the executables' allocator, with transparent huge pages (src/apps/malloc_conf.cpp)

@@ -36,6 +36,8 @@
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/mesh/register_mesh_stages.h"
+#include "skelseg/mesh/simplify_mesh.h"
+#include "skelseg/regress/distances_to_surface.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
@@ -48,7 +50,8 @@ using namespace skelseg;
 using skelseg::testing::ScratchDir;
 
 struct MeshRun {
-  Mesh mesh;
+  Mesh mesh;        // the mesher's full mesh (node "surface"): its labels are judged
+  Mesh simplified;  // the pipeline's "mesh": the full one cut to the triangle budget
   Eigen::Isometry3d world_to_model;
   SkeletonTree tree;
   Truth truth;
@@ -60,7 +63,8 @@ MeshRun mesh_of_synth(const SynthOptions& o, const std::string& name) {
   const skelseg::testing::SynthPipelineRun pipeline = skelseg::testing::run_builtin_pipeline(s);
   const PipelineResult& result = pipeline.result;
   MeshRun run;
-  run.mesh = value_of<Mesh>(*result.outputs.at("mesh"));
+  run.mesh = value_of<Mesh>(*result.outputs.at("surface"));
+  run.simplified = value_of<Mesh>(*result.outputs.at("mesh"));
   run.world_to_model = value_of<ModelFrame>(*result.outputs.at("frame")).world_to_model;
   run.tree = pipeline.annotations.tree;
   run.truth = read_truth(s.truth);
@@ -209,6 +213,27 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
   std::string spanned;
   for (const auto& [pair, n] : spanning_pairs) spanned += " " + pair + ": " + std::to_string(n) + ";";
   EXPECT_EQ(spanning, 0) << "triangle edges joining bones 3 or more apart:" << spanned;
+
+  // The triangle budget (simplify_mesh.h) keeps all of that: closed, no triangle across a
+  // cut, the full surface within a quarter voxel of it on average (issue 24 item 1).
+  {
+    const Mesh& simple = run.simplified;
+    EXPECT_TRUE(check_mesh_edges(simple).watertight());
+    if (mesh.triangles.size() > size_t(SimplifyMeshOptions{}.target_triangles)) {
+      EXPECT_LE(simple.triangles.size(), size_t(SimplifyMeshOptions{}.target_triangles) * 11 / 10);
+    }
+    int64_t simple_spanning = 0;
+    for (const auto& t : simple.triangles)
+      for (int c = 0; c < 3; ++c) {
+        const int a = simple.bone[size_t(t[c])], b = simple.bone[size_t(t[(c + 1) % 3])];
+        simple_spanning += a >= 0 && b >= 0 && graph[size_t(a)][size_t(b)] >= 3;
+      }
+    EXPECT_EQ(simple_spanning, 0) << "simplified: triangle edges joining bones 3 or more apart";
+    const std::vector<double> d = distances_to_surface(mesh.positions, simple.positions, simple.triangles);
+    const double mean_error = std::accumulate(d.begin(), d.end(), 0.0) / double(d.size());
+    EXPECT_LT(mean_error, 0.25 * voxel);
+    EXPECT_LE(welded_edge_faults(simple.positions, simple.triangles), welded_edge_faults(mesh.positions, mesh.triangles));
+  }
 
   // Where the named bone groups touched, their vertices lie within a voxel of each other
   // and still no mesh edge joins them: separate sheets.

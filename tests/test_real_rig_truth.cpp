@@ -276,15 +276,30 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 // side by side. SKELSEG_DUMP=DIR writes per case each vertex (model frame) with its
 // verdict (1 right, 2 wrong, 3 gross), bone, heaviest node and the truth's heaviest node,
 // for a look at where the errors sit.
+// The rig as the user gets it (the mesh cut to the default triangle budget) against the same
+// run at full density: the weights are the same at every kept vertex, and the scores,
+// taken per vertex, must not move by more than 0.01 (issue 24 item 1).
+struct BudgetScores {
+  double dominant = 0, gross = 0, l1 = 0, coverage = 1;
+};
+
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   double sum_dominant = 0, sum_gross = 0, sum_l1 = 0;
+  BudgetScores budget;
   int cases = 0;
+  // The floors are taken at full density (mesh.target_triangles 0), as every figure before
+  // the budget was, and as Blender's peer sees the fused surface.
+  nlohmann::json full_config = {{"format", "skelseg-config/1"}, {"mesh", {{"target_triangles", 0}}}};
+  if (const char* env = std::getenv("SKELSEG_TEST_CONFIG")) {
+    full_config = nlohmann::json::parse(env);
+    full_config["mesh"]["target_triangles"] = 0;
+  }
   std::printf("%-28s %8s %9s %7s %7s %10s %8s %8s\n", "case", "vertices", "dominant", "gross", "L1", "cross-tri", "closed",
               "coverage");
   for (const RigCase& c : skelseg::testing::rig_cases()) {
     ScratchDir dir("rig-run-" + c.name);
     const SynthResult s = synth_scan(c.options, dir / "scan");
-    const skelseg::testing::SynthPipelineRun pipeline = skelseg::testing::run_builtin_pipeline(s);
+    const skelseg::testing::SynthPipelineRun pipeline = skelseg::testing::run_builtin_pipeline(s, &full_config);
     const Rig rig = value_of<Rig>(*pipeline.result.outputs.at("skin"));
     const Eigen::Isometry3d world_to_model = value_of<ModelFrame>(*pipeline.result.outputs.at("frame")).world_to_model;
     const Truth t = read_truth(s.truth);
@@ -302,17 +317,30 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
       node_of_joint.push_back(t.model.tree.index_of(j.name));
       ASSERT_GE(node_of_joint.back(), 0) << j.name;
     }
-    std::vector<Eigen::Vector3d> world;
-    std::vector<NodeWeights> weights;
     const Eigen::Isometry3d model_to_world = world_to_model.inverse();
-    for (size_t v = 0; v < rig.mesh.positions.size(); ++v) {
-      world.push_back(model_to_world * rig.mesh.positions[v].cast<double>());
-      NodeWeights w;
-      for (int k = 0; k < kMaxSkinInfluences; ++k)
-        if (rig.skin.weights[v][size_t(k)] > 0) w.emplace_back(node_of_joint[rig.skin.joints[v][size_t(k)]], rig.skin.weights[v][size_t(k)]);
-      weights.push_back(w);
+    auto score = [&](const Rig& scored) {
+      std::vector<Eigen::Vector3d> world;
+      std::vector<NodeWeights> weights;
+      for (size_t v = 0; v < scored.mesh.positions.size(); ++v) {
+        world.push_back(model_to_world * scored.mesh.positions[v].cast<double>());
+        NodeWeights w;
+        for (int k = 0; k < kMaxSkinInfluences; ++k)
+          if (scored.skin.weights[v][size_t(k)] > 0)
+            w.emplace_back(node_of_joint[scored.skin.joints[v][size_t(k)]], scored.skin.weights[v][size_t(k)]);
+        weights.push_back(w);
+      }
+      return score_rig_against_truth(t, world, scored.mesh.triangles, weights);
+    };
+    const RigScores r = score(rig);
+    {  // the default triangle budget
+      const skelseg::testing::SynthPipelineRun budgeted = skelseg::testing::run_builtin_pipeline(s);
+      const RigScores b = score(value_of<Rig>(*budgeted.result.outputs.at("skin")));
+      budget.dominant += b.dominant_accuracy, budget.gross += b.gross_errors, budget.l1 += b.weight_l1;
+      budget.coverage = std::min(budget.coverage, b.coverage);
+      std::printf("%-28s %8lld %9.3f %7.3f %7.3f %10lld %5d/%d %8.3f  (the default triangle budget)\n", "", (long long)b.vertices,
+                  b.dominant_accuracy, b.gross_errors, b.weight_l1, (long long)b.cross_part_triangles, b.closed_parts,
+                  b.parts, b.coverage);
     }
-    const RigScores r = score_rig_against_truth(t, world, rig.mesh.triangles, weights);
     std::printf("%-28s %8lld %9.3f %7.3f %7.3f %10lld %5d/%d %8.3f  (%lld off the surface by 5 mm+)\n", c.name.c_str(),
                 (long long)r.vertices, r.dominant_accuracy, r.gross_errors, r.weight_l1, (long long)r.cross_part_triangles,
                 r.closed_parts, r.parts, r.coverage, (long long)r.off_surface);
@@ -347,6 +375,12 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   EXPECT_GE(sum_dominant / cases, 0.735);
   EXPECT_LE(sum_gross / cases, 0.07);
   EXPECT_LE(sum_l1 / cases, 0.525);
+  std::printf("with the default triangle budget: dominant %.3f, gross %.3f, L1 %.3f\n", budget.dominant / cases,
+              budget.gross / cases, budget.l1 / cases);
+  EXPECT_GE(budget.dominant / cases, sum_dominant / cases - 0.01);
+  EXPECT_LE(budget.gross / cases, sum_gross / cases + 0.01);
+  EXPECT_LE(budget.l1 / cases, sum_l1 / cases + 0.01);
+  EXPECT_GT(budget.coverage, 0.97);
 }
 
 }  // namespace

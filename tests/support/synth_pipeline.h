@@ -29,7 +29,8 @@ struct SynthPipelineRun {
 // The built-in scan_to_rig pipeline with default options, no cache. Diagnosis knob:
 // SKELSEG_TEST_CONFIG='{"format": "skelseg-config/1", ...}' (a config document, as --config
 // takes) runs it with those options instead, e.g. a finer volume.
-inline SynthPipelineRun run_builtin_pipeline(const SynthResult& s) {
+// `config` (a config document) replaces both when given.
+inline SynthPipelineRun run_builtin_pipeline(const SynthResult& s, const nlohmann::json* config = nullptr) {
   SynthPipelineRun run;
   run.scan = read_scan(s.scan_dir);
   run.annotations = read_annotations(s.annotations);
@@ -40,7 +41,8 @@ inline SynthPipelineRun run_builtin_pipeline(const SynthResult& s) {
                                                       {"annotations", artifact_type<Annotations>()}});
   run.result = run_pipeline(pipeline,
                             {{"scan", make_artifact(run.scan)}, {"annotations", make_artifact(run.annotations)}},
-                            std::getenv("SKELSEG_TEST_CONFIG")
+                            config ? resolve_stage_options(registry, *config, "test config")
+                            : std::getenv("SKELSEG_TEST_CONFIG")
                                 ? resolve_stage_options(registry, nlohmann::json::parse(std::getenv("SKELSEG_TEST_CONFIG")),
                                                         "SKELSEG_TEST_CONFIG")
                                 : resolve_stage_options(registry, nullptr, "config"));

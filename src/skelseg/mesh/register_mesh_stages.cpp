@@ -12,6 +12,8 @@
 #include "skelseg/distance/register_distance_stages.h"
 #include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/mesh/check_mesh_edges.h"
+#include "skelseg/mesh/simplify_mesh.h"
+#include "skelseg/regress/distances_to_surface.h"
 #include "skelseg/mesh/mesh_with_cuts.h"
 #include "skelseg/mesh/relabel_by_bone_shapes.h"
 #include "skelseg/mesh/sample_fused_colors.h"
@@ -128,6 +130,52 @@ void register_mesh_stages(StageRegistry& registry) {
     return StageResult{make_artifact(std::move(mesh)), counts};
   };
   registry.add(std::move(s));
+
+  Stage simplify;
+  simplify.name = "simplify_mesh";
+  simplify.version = 1;
+  simplify.options_section = "mesh";
+  simplify.default_options = {{"target_triangles", SimplifyMeshOptions{}.target_triangles},
+                              {"simplify_max_error_voxels", SimplifyMeshOptions{}.max_error_voxels}};
+  simplify.inputs = {{"mesh", artifact_type<Mesh>()},
+                     {"segment", artifact_type<Segmentation>()},
+                     {"skeleton", artifact_type<Skeleton3d>()},
+                     {"frame", artifact_type<ModelFrame>()}};
+  simplify.output_type = artifact_type<Mesh>();
+  simplify.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+    JsonRef j(o, "config", "/mesh");
+    SimplifyMeshOptions options;
+    options.target_triangles = j["target_triangles"].integer_in(0, int64_t(1) << 40);
+    options.max_error_voxels = j["simplify_max_error_voxels"].number();
+    if (!(options.max_error_voxels > 0 && options.max_error_voxels <= 100))
+      j["simplify_max_error_voxels"].fail("expected a number in (0, 100]");
+    const Mesh& full = in.value<Mesh>("mesh");
+    const double voxel = in.value<ModelFrame>("frame").grid.voxel_size;
+    const auto graph = bone_graph_distances(in.value<Skeleton3d>("skeleton").tree);
+    options.bone_graph = &graph;
+    options.cut_threshold = in.value<Segmentation>("segment").cut_threshold;
+    SimplifiedMesh simplified = simplify_mesh(full, voxel, options);
+    // The geometric error, measured: each full-mesh vertex's distance to the kept surface.
+    double mean = 0, worst = 0;
+    if (simplified.mesh.triangles.size() != full.triangles.size()) {
+      const std::vector<double> d = distances_to_surface(full.positions, simplified.mesh.positions, simplified.mesh.triangles);
+      for (double x : d) {
+        mean += x;
+        worst = std::max(worst, x);
+      }
+      mean /= double(std::max<size_t>(d.size(), 1));
+    }
+    nlohmann::json counts = {{"triangles_before", simplified.triangles_before},
+                             {"triangles", simplified.mesh.triangles.size()},
+                             {"vertices", simplified.mesh.positions.size()},
+                             {"parts_simplified", simplified.parts_simplified},
+                             {"parts_retried", simplified.parts_retried},
+                             {"parts_kept_whole", simplified.parts_kept_whole},
+                             {"mean_error_voxels", mean / voxel},
+                             {"max_error_voxels", worst / voxel}};
+    return StageResult{make_artifact(std::move(simplified.mesh)), counts};
+  };
+  registry.add(std::move(simplify));
 }
 
 }  // namespace skelseg

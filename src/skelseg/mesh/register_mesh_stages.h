@@ -6,6 +6,12 @@
 //     the "skeleton" input, relabel_by_bone_shapes.h) and bone_by_shape_margin_voxels
 //     (default 2: how much deeper another bone's shape must hold the vertex). The cut threshold is the
 //     segmentation's own, so the sheets always follow the cuts that were made.
+//   simplify_mesh   (mesh, segment, skeleton, frame) -> Mesh: the mesh cut down to a triangle budget
+//     (simplify_mesh.h), each part on its own; options section "mesh": target_triangles
+//     (default 60000; 0 keeps the full mesh) and simplify_max_error_voxels (default 1).
+//     Counts: triangles_before, triangles, parts_simplified / retried / kept_whole, and the
+//     measured geometric error: mean_error_voxels, max_error_voxels (each full-mesh
+//     vertex's distance to the kept surface, in voxel sizes).
 #pragma once
 
 #include "skelseg/core/mesh.h"

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "skelseg/core/error.h"
+#include "skelseg/regress/distances_to_surface.h"
 #include "skelseg/synth/rigged_toy.h"
 
 namespace skelseg {
@@ -122,33 +123,15 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
     s.cross_part_triangles += !(is_natural(a, b) && is_natural(b, c) && is_natural(a, c));
   }
 
-  // Coverage: truth surface samples with a vertex within coverage_distance.
+  // Coverage: truth surface samples within coverage_distance of the scored surface (its
+  // triangles, not only its vertices: a simplified mesh's large flat triangles cover too).
   {
-    const double cell = o.coverage_distance;
-    auto key = [&](const Eigen::Vector3i& c) {
-      return (int64_t(c.x() + 1000000) * 2000003 + (c.y() + 1000000)) * 2000003 + (c.z() + 1000000);
-    };
-    auto cell_of = [&](const Eigen::Vector3d& p) { return Eigen::Vector3i((p / cell).array().floor().cast<int>()); };
-    std::unordered_map<int64_t, std::vector<int32_t>> grid;
-    for (size_t v = 0; v < nv; ++v) grid[key(cell_of(positions[v]))].push_back(int32_t(v));
+    std::vector<Eigen::Vector3f> scored(nv);
+    for (size_t v = 0; v < nv; ++v) scored[v] = positions[v].cast<float>();
+    const std::vector<double> d = triangles.empty() ? std::vector<double>(truth.surface_points.size(), INFINITY)
+                                                    : distances_to_surface(truth.surface_points, scored, triangles);
     int64_t covered = 0;
-    for (const Eigen::Vector3f& q : truth.surface_points) {
-      const Eigen::Vector3d p = q.cast<double>();
-      const Eigen::Vector3i c = cell_of(p);
-      bool near = false;
-      for (int dz = -1; dz <= 1 && !near; ++dz)
-        for (int dy = -1; dy <= 1 && !near; ++dy)
-          for (int dx = -1; dx <= 1 && !near; ++dx) {
-            auto it = grid.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-            if (it == grid.end()) continue;
-            for (int32_t v : it->second)
-              if ((positions[size_t(v)] - p).norm() <= o.coverage_distance) {
-                near = true;
-                break;
-              }
-          }
-      covered += near;
-    }
+    for (double x : d) covered += x <= o.coverage_distance;
     s.coverage = truth.surface_points.empty() ? 0.0 : double(covered) / double(truth.surface_points.size());
   }
 

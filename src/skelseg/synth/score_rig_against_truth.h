@@ -20,7 +20,7 @@
 //     neither equal nor a natural contact (touching in the artist's bind pose, or parent
 //     and child): a triangle that bridges a contact the pose made;
 //   - coverage: the share of the truth's surface samples (truth_surface.bin, the outer
-//     surface uniform by area) within coverage_distance of a vertex: a surface that lost
+//     surface uniform by area) within coverage_distance of the scored triangles: a surface that lost
 //     pieces (a peer given only the largest loose piece) scores well on what it kept;
 //   - parts: connected parts once coincident vertices (the same float position) are
 //     welded, and how many of them are closed (every edge in exactly two triangles, wound
