@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <zlib.h>
+
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -84,6 +86,7 @@ class StrictReader {
   }
   size_t records_read() const { return records_; }
   size_t sentinels_read() const { return sentinels_; }
+  size_t compressed_arrays_read() const { return compressed_arrays_; }
 
  private:
   Record record() {
@@ -142,10 +145,21 @@ class StrictReader {
   template <class T, class Out>
   std::vector<Out> array() {
     const uint32_t count = u32(), encoding = u32(), bytes = u32();
-    if (encoding != 0) fail("compressed array (we write raw)");
-    if (bytes != count * sizeof(T)) fail("array byte length mismatch");
-    std::vector<Out> out(count);
+    if (encoding > 1) fail("unknown array encoding");
     const char* p = take(bytes);
+    std::string inflated;
+    if (encoding == 1) {  // a zlib stream of count elements
+      ++compressed_arrays_;
+      inflated.resize(size_t(count) * sizeof(T));
+      uLongf size = uLongf(inflated.size());
+      if (uncompress(reinterpret_cast<Bytef*>(&inflated[0]), &size, reinterpret_cast<const Bytef*>(p), bytes) != Z_OK ||
+          size != inflated.size())
+        fail("compressed array does not inflate to its count");
+      p = inflated.data();
+    } else if (bytes != count * sizeof(T)) {
+      fail("array byte length mismatch");
+    }
+    std::vector<Out> out(count);
     for (uint32_t i = 0; i < count; ++i) {
       T v;
       std::memcpy(&v, p + i * sizeof(T), sizeof v);
@@ -179,7 +193,7 @@ class StrictReader {
 
   const std::string& b_;
   size_t at_ = 0;
-  size_t records_ = 0, sentinels_ = 0;
+  size_t records_ = 0, sentinels_ = 0, compressed_arrays_ = 0;
 };
 
 const Record* property70(const Record& owner, const std::string& name) {
@@ -207,6 +221,8 @@ TEST(WriteFbx, StrictReaderWalksEveryRecordAndReadsTheRigBack) {
   ASSERT_NO_THROW(root = reader.read_file());
   EXPECT_GT(reader.records_read(), 100u);
   EXPECT_GT(reader.sentinels_read(), 20u);
+  // The big arrays (vertices, indices, normals, colours, clusters) are zlib streams.
+  EXPECT_GE(reader.compressed_arrays_read(), 5u);
   for (const char* top : {"FBXHeaderExtension", "FileId", "CreationTime", "Creator", "GlobalSettings",
                           "Documents", "References", "Definitions", "Objects", "Connections"}) {
     EXPECT_EQ(root.all(top).size(), 1u) << top;

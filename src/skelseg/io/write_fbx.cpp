@@ -1,5 +1,7 @@
 #include "skelseg/io/write_fbx.h"
 
+#include <zlib.h>
+
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -137,12 +139,27 @@ class FbxWriter {
     append(data, bytes);
     ++open_.back().count;
   }
+  // Arrays of kCompressFrom bytes or more are zlib streams (encoding 1) at level 1, as
+  // Blender's exporter and Autodesk's converter write them; smaller ones raw (encoding 0).
+  static constexpr size_t kCompressFrom = 128;
   template <class T>
   void array(char type, const T* data, size_t count) {
     out_.push_back(type);
-    const uint32_t header[3] = {offset(count), 0 /* not compressed */, offset(count * sizeof(T))};
-    append(header, sizeof header);
-    append(data, count * sizeof(T));
+    const size_t raw = count * sizeof(T);
+    if (raw < kCompressFrom) {
+      const uint32_t header[3] = {offset(count), 0, offset(raw)};
+      append(header, sizeof header);
+      append(data, raw);
+    } else {
+      uLongf packed = compressBound(uLong(raw));
+      scratch_.resize(packed);
+      if (compress2(reinterpret_cast<Bytef*>(&scratch_[0]), &packed, reinterpret_cast<const Bytef*>(data), uLong(raw),
+                    1) != Z_OK)
+        throw InternalError("fbx: zlib could not compress an array of " + std::to_string(raw) + " bytes");
+      const uint32_t header[3] = {offset(count), 1, offset(packed)};
+      append(header, sizeof header);
+      append(scratch_.data(), packed);
+    }
     ++open_.back().count;
   }
   void close_properties(Record& record) {
@@ -164,6 +181,7 @@ class FbxWriter {
   }
 
   std::string& out_;
+  std::string scratch_;  // a compressed array, before it is appended
   std::vector<Record> open_;
 };
 

@@ -25,6 +25,8 @@
 //     translation(joint)); a Pose "BindPose" with the mesh and every joint;
 //   Connections (OO): mesh model -> root, geometry -> mesh model, joints -> parent or
 //     root, attribute -> joint, skin -> geometry, cluster -> skin, joint -> cluster.
+// Arrays of 128 bytes or more are zlib-compressed (array encoding 1, level 1, as Blender's
+// exporter writes them: issue 24 item 3); smaller ones are raw (encoding 0).
 // The FileId/CreationTime/footer are fixed, so the same rig gives the same bytes.
 // fbx_bytes returns the file's bytes; write_fbx writes them atomically (temp + rename).
 // Errors: InputError(path, field, ...) for a bad rig (check_rig_for_export);
