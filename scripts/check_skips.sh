@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Usage: bash scripts/check_skips.sh KIND BUILD_DIR
 # After a ctest run in BUILD_DIR whose output was saved as BUILD_DIR/ctest-output.txt:
-# lists every test CTest reports "(Skipped)" with its reason (from ctest's own
-# Testing/Temporary/LastTest.log: the GoogleTest skip message, or a script's last line).
+# lists every test CTest reports "(Skipped)" with its reason (the GoogleTest skip message,
+# or a script's last line, from running the test again alone).
 # KIND names the build (release, asan, tsan). When CI=true, a skip that is not allowed for
 # KIND in tests/allowed_skips.txt (or the file SKELSEG_ALLOWED_SKIPS names) fails the run,
 # exit 1, naming the test and its reason: a Blender, Chromium, Slurm or validator test that
@@ -14,28 +14,25 @@ kind=${1:?usage: check_skips.sh KIND BUILD_DIR}
 build=${2:?usage: check_skips.sh KIND BUILD_DIR}
 allowed_file=${SKELSEG_ALLOWED_SKIPS:-$root/tests/allowed_skips.txt}
 output="$build/ctest-output.txt"
-log="$build/Testing/Temporary/LastTest.log"
-for f in "$output" "$log" "$allowed_file"; do
+for f in "$output" "$allowed_file"; do
   if [ ! -f "$f" ]; then
     echo "check_skips: $f is missing" >&2
     exit 2
   fi
 done
 
-# The reason a test gave: the line after GoogleTest's "file:line: Skipped", else the last
-# non-empty line of its output.
+# The reason a test gave, from running it again alone (a skip is quick; ctest's own
+# LastTest.log is rewritten by any later ctest call in the folder, some tests make one):
+# the line after GoogleTest's "file:line: Skipped", else the test's last line of output.
 reason_of() {
-  awk -v name="$1" '
-    $0 ~ /^[0-9]+\/[0-9]+ Testing: / { sub(/^[0-9]+\/[0-9]+ Testing: /, ""); inside = ($0 == name); out = 0; next }
-    !inside { next }
-    $0 == "Output:" { out = 1; next }
-    out && $0 == "<end of output>" { out = 0; next }
-    out && /^-+$/ && !seen_any { next }
-    out && skipped_next { reason = $0; skipped_next = 0; found = 1; next }
-    out && /: Skipped$/ { skipped_next = 1; next }
-    out && NF && !found { last = $0; seen_any = 1 }
-    END { print (found ? reason : last) }
-  ' "$log"
+  local pattern
+  pattern=$(printf '%s' "$1" | sed 's/[][\\.^$*+?(){}|/]/\\&/g')
+  (cd "$build" && ctest -R "^${pattern}\$" -V 2>&1) | awk '
+    /^[0-9]+: / { sub(/^[0-9]+: /, ""); if (skipped_next) { reason = $0; skipped_next = 0; found = 1 }
+                  else if (/: Skipped$/) skipped_next = 1
+                  else if (NF && !/^(Test command|Working Directory|Test timeout computed|Environment variables)/) last = $0
+                  next }
+    END { print (found ? reason : last) }'
 }
 
 mapfile -t skipped < <(sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (Skipped)$/\1/p' "$output")
