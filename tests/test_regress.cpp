@@ -205,9 +205,11 @@ TEST_F(Regress, PerturbedBaselineIsRegressedByTheRightMetrics) {
   for (const char* m : {"surface_mean_mm.new_to_baseline", "surface_mean_mm.baseline_to_new"}) {
     EXPECT_FALSE(checks[m]["passed"].get<bool>()) << m;
     EXPECT_GT(checks[m]["value"].get<double>(), 0.2) << m;
-    EXPECT_LE(checks[m]["value"].get<double>(), 1.0 + 1e-4) << m;
+    EXPECT_LE(checks[m]["value"].get<double>(), 1.0 + 0.031) << m;
   }
-  EXPECT_LE(humanoid["measures"]["surface_max_mm"]["new_to_baseline"].get<double>(), 1.0 + 1e-4);
+  // (The lifted mesh is written quantised again: a vertex may land one int16 step, 0.031
+  // mm, off the exact lift.)
+  EXPECT_LE(humanoid["measures"]["surface_max_mm"]["new_to_baseline"].get<double>(), 1.0 + 0.031);
   // What did not change passes: counts, bones, the new output's validity.
   for (const char* m : {"validity", "vertex_count_relative", "triangle_count_relative", "bone_voxels", "joint_names"})
     EXPECT_TRUE(checks[m]["passed"].get<bool>()) << m;

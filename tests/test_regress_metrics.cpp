@@ -265,7 +265,8 @@ TEST(ReadGlbRig, ReadsBackWhatWriteGltfWrote) {
   ASSERT_EQ(back.mesh.positions.size(), rig.mesh.positions.size());
   EXPECT_EQ(back.mesh.triangles, rig.mesh.triangles);
   for (size_t v = 0; v < rig.mesh.positions.size(); ++v) {
-    EXPECT_EQ(back.mesh.positions[v], rig.mesh.positions[v]);
+    // Positions are stored quantised (write_gltf.h: normalised int16 metres): within half a step.
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(back.mesh.positions[v][a], rig.mesh.positions[v][a], 0.5 / 32767 + 1e-7);
     EXPECT_EQ(back.mesh.colors[v], rig.mesh.colors[v]);
     for (int k = 0; k < 4; ++k) {
       EXPECT_NEAR(back.skin.weights[v][k], rig.skin.weights[v][k], 1e-6);
@@ -282,7 +283,7 @@ TEST(ReadGlbRig, ReadsBackWhatWriteGltfWrote) {
     EXPECT_NEAR((back.joints[j].position - rig.joints[j].position).norm(), 0, 1e-6);
   }
   write_text(dir / "report.json", R"({"outputs": {"glb": "c.glb"}, "nodes": {}, "segmentation": {"voxels_per_bone": [4, 2]}})");
-  EXPECT_EQ(read_rig_outputs((dir / "report.json").string()).rig.mesh.positions, rig.mesh.positions);
+  EXPECT_EQ(read_rig_outputs((dir / "report.json").string()).rig.mesh.positions, back.mesh.positions);
   write_text(dir / "report.json", R"({"outputs": {"glb": "c.glb"}, "segmentation": {"voxels_per_bone": [4, "x"]}})");
   EXPECT_NE(error_of([&] { read_rig_outputs((dir / "report.json").string()); }).find("report.json:/segmentation/voxels_per_bone/1"),
             std::string::npos);

@@ -2,8 +2,11 @@
 // Khronos validator finds nothing to report; Blender imports it, upright at true size,
 // with the weights in the vertex groups and a bone that moves what it should.
 #include "skelseg/io/write_gltf.h"
+#include "skelseg/io/read_gltf_accessor.h"
 
 #include <gtest/gtest.h>
+
+#include <map>
 #include <tiny_gltf.h>
 
 #include <cmath>
@@ -31,35 +34,16 @@ tinygltf::Model load_glb(const fs::path& path) {
   return model;
 }
 
-// Element `i`, component `c` of an accessor, as double (tightly packed views only).
+// Element `i`, component `c` of an accessor, as a reader decodes it (the project's
+// read_gltf_accessor: strides, normalised integers), each accessor decoded once.
 double component(const tinygltf::Model& model, int accessor_index, size_t i, int c) {
-  const tinygltf::Accessor& accessor = model.accessors[accessor_index];
-  const tinygltf::BufferView& view = model.bufferViews[accessor.bufferView];
-  const int size = tinygltf::GetComponentSizeInBytes(accessor.componentType);
-  const int count = tinygltf::GetNumComponentsInType(accessor.type);
-  const unsigned char* p = model.buffers[view.buffer].data.data() + view.byteOffset +
-                           accessor.byteOffset + (i * count + c) * size;
-  switch (accessor.componentType) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-      float f;
-      std::memcpy(&f, p, 4);
-      return f;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-      return *p;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      uint16_t s;
-      std::memcpy(&s, p, 2);
-      return s;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-      uint32_t u;
-      std::memcpy(&u, p, 4);
-      return u;
-    }
+  static std::map<std::pair<const tinygltf::Model*, int>, std::pair<int, std::vector<double>>> decoded;
+  auto& entry = decoded[{&model, accessor_index}];
+  if (entry.second.empty()) {
+    entry.first = tinygltf::GetNumComponentsInType(uint32_t(model.accessors[size_t(accessor_index)].type));
+    entry.second = read_gltf_accessor(model, accessor_index, entry.first, "test.glb", "accessor");
   }
-  ADD_FAILURE() << "unexpected component type " << accessor.componentType;
-  return 0;
+  return entry.second[i * size_t(entry.first) + size_t(c)];
 }
 
 uint8_t linear_to_srgb_byte(double linear) {
@@ -94,8 +78,9 @@ void expect_same_rig(const Rig& rig, const tinygltf::Model& model) {
     const Eigen::Vector3f& p = rig.mesh.positions[v];
     const Eigen::Vector3f u = rig.mesh.normals[v].normalized();
     for (int a = 0; a < 3; ++a) {
-      ASSERT_EQ(component(model, position, v, a), p[a]) << "vertex " << v;
-      ASSERT_NEAR(component(model, normal, v, a), u[a], 1e-6) << "vertex " << v;
+      // Quantised (normalised int16 metres, KHR_mesh_quantization): within half a step.
+      ASSERT_NEAR(component(model, position, v, a), p[a], 0.5 / 32767 + 1e-7) << "vertex " << v;
+      ASSERT_NEAR(component(model, normal, v, a), u[a], 0.5 / 32767 + 1e-6) << "vertex " << v;
       ASSERT_EQ(linear_to_srgb_byte(component(model, color, v, a)), rig.mesh.colors[v][a])
           << "vertex " << v;
     }
@@ -112,9 +97,13 @@ void expect_same_rig(const Rig& rig, const tinygltf::Model& model) {
     // The validator's test: the float32 weights sum to 1 within 2e-7 per weight.
     ASSERT_NEAR(sum, 1.0, 8e-7) << "vertex " << v;
   }
+  // The bounds are the stored values': the int16s (the validator checks them so).
+  EXPECT_EQ(model.accessors[position].componentType, TINYGLTF_COMPONENT_TYPE_SHORT);
+  EXPECT_TRUE(model.accessors[position].normalized);
+  EXPECT_EQ(model.extensionsRequired, std::vector<std::string>{"KHR_mesh_quantization"});
   for (int a = 0; a < 3; ++a) {
-    EXPECT_EQ(model.accessors[position].minValues[a], lo[a]);
-    EXPECT_EQ(model.accessors[position].maxValues[a], hi[a]);
+    EXPECT_EQ(model.accessors[position].minValues[a], std::lround(lo[a] * 32767));
+    EXPECT_EQ(model.accessors[position].maxValues[a], std::lround(hi[a] * 32767));
   }
   const int indices = primitive.indices;
   ASSERT_EQ(model.accessors[indices].count, 3 * rig.mesh.triangles.size());
@@ -239,6 +228,24 @@ TEST(WriteGltf, BlenderImportsItUprightWithWorkingSkin) {
   const testing::CommandResult result = testing::run_blender_check(dir / "cylinder.glb", rig, "spine");
   EXPECT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("blender_check_rig: {"), std::string::npos) << result.output;
+}
+
+// Beyond 1 m from the origin normalised int16 cannot hold a position: float32 then, and the
+// file needs no extension.
+TEST(WriteGltf, ARigBeyondOneMetreIsWrittenInFloats) {
+  ScratchDir dir("write_gltf_big");
+  Rig rig = testing::cylinder_rig();
+  for (auto& p : rig.mesh.positions) p *= 20.0f;
+  for (auto& j : rig.joints) j.position *= 20.0;
+  const fs::path path = dir / "big.glb";
+  write_gltf(rig, path.string());
+  const tinygltf::Model model = load_glb(path);
+  const int position = model.meshes[0].primitives[0].attributes.at("POSITION");
+  EXPECT_EQ(model.accessors[size_t(position)].componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  EXPECT_TRUE(model.extensionsRequired.empty());
+  for (size_t v = 0; v < rig.mesh.vertex_count(); ++v)
+    for (int a = 0; a < 3; ++a) ASSERT_EQ(component(model, position, v, a), rig.mesh.positions[v][a]);
+  expect_validator_clean(path);
 }
 
 TEST(WriteGltf, BadRigIsAnInputErrorNamingTheFile) {

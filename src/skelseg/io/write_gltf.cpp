@@ -2,6 +2,7 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -26,7 +27,7 @@ class BufferBuilder {
     model_.buffers[0].data.reserve(capacity);
   }
   // Reserves `bytes` in a new view and returns (view index, where to write).
-  std::pair<int, unsigned char*> add_view(size_t bytes, int target) {
+  std::pair<int, unsigned char*> add_view(size_t bytes, int target, int stride = 0) {
     std::vector<unsigned char>& data = model_.buffers[0].data;
     const size_t offset = (data.size() + 3) & ~size_t(3);
     const size_t end = offset + ((bytes + 3) & ~size_t(3));
@@ -37,6 +38,7 @@ class BufferBuilder {
     view.byteOffset = offset;
     view.byteLength = bytes;
     view.target = target;
+    view.byteStride = size_t(stride);
     model_.bufferViews.push_back(view);
     return {static_cast<int>(model_.bufferViews.size() - 1), data.data() + offset};
   }
@@ -112,37 +114,70 @@ std::string glb_bytes(const Rig& rig, const std::string& source, const std::stri
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
 
-  {  // POSITION, with the min/max glTF requires (taken from the float values written).
-    auto [view, out] = buffer.add_view(n * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
-    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-    Eigen::Vector3f hi = -lo;
+  // Quantised (KHR_mesh_quantization; issue 24 item 3) when every coordinate lies within
+  // 1 m of the model origin, as a toy's do: positions and normals as normalised int16 (a
+  // step of 1/32767 m = 31 um; normals to 3e-5), each padded to 8 bytes as vertex
+  // attributes must be 4-byte aligned. No dequantising transform is needed, which matters:
+  // a skinned mesh's node transform is ignored by glTF readers. Otherwise float32.
+  bool quantised = true;
+  for (const Eigen::Vector3f& p : mesh.positions) quantised = quantised && p.cwiseAbs().maxCoeff() <= 1.0f;
+  auto to_short = [](float x) { return static_cast<int16_t>(std::lround(std::clamp(x, -1.0f, 1.0f) * 32767.0f)); };
+  {  // POSITION, with the min/max glTF requires (of the values as stored: the integers when
+     // quantised, as the Khronos validator checks them).
+    auto [view, out] = buffer.add_view(n * (quantised ? 8 : 12), TINYGLTF_TARGET_ARRAY_BUFFER, quantised ? 8 : 0);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+    Eigen::Vector3d hi = -lo;
     for (const Eigen::Vector3f& p : mesh.positions) {
-      for (int a = 0; a < 3; ++a) put(out, p[a]);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+      Eigen::Vector3d decoded;
+      for (int a = 0; a < 3; ++a) {
+        if (quantised) {
+          const int16_t q = to_short(p[a]);
+          put(out, q);
+          decoded[a] = q;
+        } else {
+          put(out, p[a]);
+          decoded[a] = p[a];
+        }
+      }
+      if (quantised) put(out, int16_t(0));
+      lo = lo.cwiseMin(decoded);
+      hi = hi.cwiseMax(decoded);
     }
-    int accessor = buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    int accessor = buffer.add_accessor(view, quantised ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                       TINYGLTF_TYPE_VEC3, n, quantised);
     model.accessors[accessor].minValues = {lo.x(), lo.y(), lo.z()};
     model.accessors[accessor].maxValues = {hi.x(), hi.y(), hi.z()};
     primitive.attributes["POSITION"] = accessor;
   }
-  {  // NORMAL: unit in float32, as the validator checks.
-    auto [view, out] = buffer.add_view(n * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+  {  // NORMAL: unit (the validator checks the decoded length).
+    auto [view, out] = buffer.add_view(n * (quantised ? 8 : 12), TINYGLTF_TARGET_ARRAY_BUFFER, quantised ? 8 : 0);
     for (const Eigen::Vector3f& normal : mesh.normals) {
       const Eigen::Vector3f u = normal.normalized();
-      for (int a = 0; a < 3; ++a) put(out, u[a]);
+      for (int a = 0; a < 3; ++a) {
+        if (quantised) {
+          put(out, to_short(u[a]));
+        } else {
+          put(out, u[a]);
+        }
+      }
+      if (quantised) put(out, int16_t(0));
     }
-    primitive.attributes["NORMAL"] =
-        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    primitive.attributes["NORMAL"] = buffer.add_accessor(
+        view, quantised ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n, quantised);
   }
-  {  // COLOR_0, linear.
+  if (quantised) {
+    model.extensionsUsed.push_back("KHR_mesh_quantization");
+    model.extensionsRequired.push_back("KHR_mesh_quantization");
+  }
+  {  // COLOR_0, linear, as normalised uint16 (core glTF allows it), padded to 8 bytes.
     static const std::array<float, 256> linear = srgb_to_linear_table();
-    auto [view, out] = buffer.add_view(n * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+    auto [view, out] = buffer.add_view(n * 8, TINYGLTF_TARGET_ARRAY_BUFFER, 8);
     for (const auto& rgb : mesh.colors) {
-      for (int a = 0; a < 3; ++a) put(out, linear[rgb[a]]);
+      for (int a = 0; a < 3; ++a) put(out, static_cast<uint16_t>(std::lround(linear[rgb[a]] * 65535.0f)));
+      put(out, uint16_t(0));
     }
     primitive.attributes["COLOR_0"] =
-        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC3, n, true);
   }
   {  // JOINTS_0 and WEIGHTS_0. Weights are renormalised in float32 (the validator sums
      // them there); a slot whose weight is 0 names joint 0, as the validator wants.

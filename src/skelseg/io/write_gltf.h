@@ -2,9 +2,13 @@
 //
 // In: a Rig (model frame: +Y up, metres; rest pose = the scanned pose) that passes
 // check_rig_for_export. Out: one .glb holding
-//   - one mesh, one primitive (TRIANGLES): POSITION (FLOAT VEC3, with min/max), NORMAL
-//     (FLOAT VEC3, renormalised in float), COLOR_0 (FLOAT VEC3, the 0-255 sRGB colours
-//     converted to linear as glTF requires), JOINTS_0 (UNSIGNED_BYTE VEC4 for < 256
+//   - one mesh, one primitive (TRIANGLES): POSITION and NORMAL quantised
+//     (KHR_mesh_quantization, in extensionsUsed and extensionsRequired: normalised SHORT
+//     VEC3 in metres, a step of 31 um, each padded to 8 bytes; min/max as the stored
+//     integers) when every coordinate lies within 1 m of the origin, else FLOAT VEC3
+//     (min/max, normals renormalised in float) and no extension; COLOR_0 (normalised
+//     UNSIGNED_SHORT VEC3, padded to 8 bytes: the 0-255 sRGB colours converted to linear
+//     as glTF requires), JOINTS_0 (UNSIGNED_BYTE VEC4 for < 256
 //     joints, else UNSIGNED_SHORT), WEIGHTS_0 (FLOAT VEC4, renormalised in float32 so
 //     each sums to 1 there; zero-weight slots name joint 0), indices (UNSIGNED_SHORT
 //     below 65536 vertices, else UNSIGNED_INT); a matte material (metallic 0, rough 1);
