@@ -155,15 +155,26 @@ void register_mesh_stages(StageRegistry& registry) {
     options.bone_graph = &graph;
     options.cut_threshold = in.value<Segmentation>("segment").cut_threshold;
     SimplifiedMesh simplified = simplify_mesh(full, voxel, options);
-    // The geometric error, measured: each full-mesh vertex's distance to the kept surface.
+    // The geometric error, measured: a full-mesh vertex's distance to the kept surface. A
+    // kept vertex lies on it (0); of the dropped ones an even sample of at most 16384 is
+    // measured (every vertex took 1-2 s of the stage on 173k vertices), which gives the
+    // mean over all vertices and the worst of the sample.
     double mean = 0, worst = 0;
     if (simplified.mesh.triangles.size() != full.triangles.size()) {
-      const std::vector<double> d = distances_to_surface(full.positions, simplified.mesh.positions, simplified.mesh.triangles);
+      std::vector<uint8_t> kept(full.positions.size(), 0);
+      for (int32_t v : simplified.source_vertex) kept[size_t(v)] = 1;
+      std::vector<Eigen::Vector3f> dropped;
+      for (size_t v = 0; v < kept.size(); ++v)
+        if (!kept[v]) dropped.push_back(full.positions[v]);
+      const size_t step = std::max<size_t>(1, (dropped.size() + 16383) / 16384);
+      std::vector<Eigen::Vector3f> sample;
+      for (size_t i = 0; i < dropped.size(); i += step) sample.push_back(dropped[i]);
+      const std::vector<double> d = distances_to_surface(sample, simplified.mesh.positions, simplified.mesh.triangles);
       for (double x : d) {
         mean += x;
         worst = std::max(worst, x);
       }
-      mean /= double(std::max<size_t>(d.size(), 1));
+      mean = d.empty() ? 0 : mean / double(d.size()) * double(dropped.size()) / double(full.positions.size());
     }
     nlohmann::json counts = {{"triangles_before", simplified.triangles_before},
                              {"triangles", simplified.mesh.triangles.size()},

@@ -10,8 +10,9 @@
 //     (simplify_mesh.h), each part on its own; options section "mesh": target_triangles
 //     (default 60000; 0 keeps the full mesh) and simplify_max_error_voxels (default 1).
 //     Counts: triangles_before, triangles, parts_simplified / retried / kept_whole, and the
-//     measured geometric error: mean_error_voxels, max_error_voxels (each full-mesh
-//     vertex's distance to the kept surface, in voxel sizes).
+//     measured geometric error: mean_error_voxels, max_error_voxels (a full-mesh vertex's
+//     distance to the kept surface, in voxel sizes: the mean over all, kept ones at 0, from
+//     an even sample of at most 16384 dropped ones; the worst of that sample).
 #pragma once
 
 #include "skelseg/core/mesh.h"
