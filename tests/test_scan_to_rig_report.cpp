@@ -186,6 +186,9 @@ TEST_F(ScanToRigReport, BadMeshSkinAndReportOptionsAreNamed) {
       {R"({"format": "skelseg-config/1", "mesh": {"cut_gap_voxels": 2.0}})", "/mesh/cut_gap_voxels"},
       {R"({"format": "skelseg-config/1", "mesh": {"bone_by_shape_margin_voxels": -1.0}})",
        "/mesh/bone_by_shape_margin_voxels"},
+      {R"({"format": "skelseg-config/1", "mesh": {"target_triangles": -1}})", "/mesh/target_triangles"},
+      {R"({"format": "skelseg-config/1", "mesh": {"target_triangles": 1.5}})", "/mesh/target_triangles"},
+      {R"({"format": "skelseg-config/1", "mesh": {"simplify_max_error_voxels": 0}})", "/mesh/simplify_max_error_voxels"},
       {R"({"format": "skelseg-config/1", "skin": {"max_influences": 9}})", "/skin/max_influences"},
       {R"({"format": "skelseg-config/1", "report": {"image_size": 3}})", "/report/image_size"}};
   int n = 0;

@@ -20,6 +20,20 @@ namespace {
 using namespace skelseg;
 
 constexpr double kVoxel = 0.002;
+// The balls, in voxel coordinates (voxel centres at integers).
+const Eigen::Vector3d kBallA(20, 24, 32), kBallB(38, 24, 32), kBallC(32, 48, 32);
+constexpr double kRadiusA = 11, kRadiusB = 9, kRadiusC = 7;
+
+// Distance of a model-frame point (m) to the true surface of the three balls' union (m).
+double distance_to_true_surface(const Eigen::Vector3f& p) {
+  VolumeGrid grid;  // as two_touching_balls_and_one_apart makes it (the voxel map only)
+  grid.dims = Eigen::Vector3i(64, 64, 64);
+  grid.voxel_size = kVoxel;
+  grid.grid_to_world = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d v = grid.world_to_voxel(p.cast<double>());
+  const double d = std::min({(v - kBallA).norm() - kRadiusA, (v - kBallB).norm() - kRadiusB, (v - kBallC).norm() - kRadiusC});
+  return std::abs(d) * kVoxel;
+}
 
 // Two balls pressed into each other, labelled bones 0 and 2 of a chain 0-1-2 (2 edges
 // apart: cut at threshold 2), so the mesher makes two closed parts with a cut between,
@@ -33,8 +47,8 @@ Mesh two_touching_balls_and_one_apart(int n = 64) {
   clean.sdf.assign(clean.grid.count(), float(kVoxel));
   clean.solid.assign(clean.grid.count(), 0);
   std::vector<int> bone(clean.grid.count(), -1);
-  const Eigen::Vector3d a(20, 24, 32), b(38, 24, 32), c(32, 48, 32);
-  const double ra = 11, rb = 9, rc = 7;
+  const Eigen::Vector3d a = kBallA, b = kBallB, c = kBallC;
+  const double ra = kRadiusA, rb = kRadiusB, rc = kRadiusC;
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
@@ -111,6 +125,18 @@ TEST(SimplifyMesh, EachPartToItsShareClosedWithItsSourceAttributes) {
   mean /= double(d.size());
   EXPECT_LT(mean, 0.25 * kVoxel);
   EXPECT_LT(worst, 1.5 * kVoxel);
+
+  // Against the truth, the balls themselves: the kept surface (its triangles' centres) lies
+  // as close to it as the full mesh's does, within a tenth of a voxel on average.
+  auto mean_truth_distance = [](const Mesh& m) {
+    double sum = 0;
+    for (const auto& t : m.triangles)
+      sum += distance_to_true_surface((m.positions[size_t(t[0])] + m.positions[size_t(t[1])] + m.positions[size_t(t[2])]) / 3);
+    return sum / double(m.triangles.size());
+  };
+  const double full_off = mean_truth_distance(full), kept_off = mean_truth_distance(s.mesh);
+  EXPECT_LT(full_off, 0.25 * kVoxel);  // the mesher's own accuracy, for scale
+  EXPECT_LT(kept_off, full_off + 0.1 * kVoxel) << full_off / kVoxel << " voxel before";
 }
 
 TEST(SimplifyMesh, ABudgetOfZeroOrAboveTheMeshKeepsItWhole) {
