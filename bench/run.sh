@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
 totals=()
-[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export rerun rig)
+[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export texture rerun rig)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
@@ -102,6 +102,31 @@ print(f"mesh with cuts {m['resolution']}^3 girth {m['girth']}, {m['solid_voxels'
       f"on the whole mesh {m['meshopt_whole_mesh_s'] * 1000:.0f} ms: {m['simplify_over_meshopt']:.2f}x")
 PY
       done
+      ;;
+    texture)
+      # The baked texture (issue 24 items 2 and 4) on the 265k-voxel toy's scan, 36 frames of
+      # 640x480: the bake_texture stage's time, the report's photo error of the textured and
+      # the vertex-coloured mesh, the file sizes. No peer: none of the rigging peers
+      # (Blender, Maya's binding, Pinocchio) makes a texture from an RGB-D scan.
+      "$build/skelseg" synth --toy humanoid --seed 7 --cameras 36 --rings 3 --width 640 --height 480 \
+        --out "$work/tscan" >/dev/null
+      "$build/skelseg" --threads 2 run --scan "$work/tscan" --annotations "$work/tscan/annotations.json" \
+        --out "$work/tout" 2> "$work/texture.log"
+      /usr/bin/python3 - "$work/tout" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+r = json.load(open(os.path.join(out, "report.json")))
+st = {s["name"]: s for s in r["stages"]}
+t, f, m = st["texture"], st["figures_texture"], st["mesh"]
+size = lambda k: os.path.getsize(os.path.join(out, r["outputs"][k])) / 1e6
+print(json.dumps({"texture_s": t["wall_s"], "simplify_s": m["wall_s"], "texture": t["counts"], "report": f["counts"],
+                  "glb_mb": size("glb"), "fbx_mb": size("fbx"), "html_mb": size("html")}))
+print(f"texture: bake {t['wall_s']:.2f} s (2 threads), {t['counts']['charts']} photo charts + "
+      f"{t['counts']['fused_charts']} fused, {t['counts']['png_bytes'] / 1e6:.2f} MB PNG; photo error per channel "
+      f"{f['counts']['color_error_texture']:.2f} textured vs {f['counts']['color_error_vertex']:.2f} vertex colours "
+      f"({f['counts']['frames_measured']} frames); simplify {m['wall_s']:.2f} s; "
+      f".glb {size('glb'):.2f} MB, .fbx {size('fbx'):.2f} MB, report.html {size('html'):.2f} MB")
+PY
       ;;
     rig)
       # Rig quality on real artist rigs (issue 23 item 2): every case of

@@ -7,7 +7,10 @@
 #    "vertices": [[x, y, z], ...],
 #    "weights": [{"pelvis": 0.7, "spine": 0.3}, ...],   # per vertex, non-zero only
 #    "pose_bone": "spine",                                # the bone to rotate
-#    "tolerance_m": 1e-4}
+#    "tolerance_m": 1e-4,
+#    "texture": {"width": 64, "height": 64,          # optional: a textured rig
+#                "uvs": [[u, v], ...],                 # every corner's UV, glTF's convention
+#                "top_left_rgb": [r, g, b]}}           # the image's top-left texel, 0-255
 # Checks, after importing FILE into an empty scene with Blender's own importer:
 #   1. exactly one armature, its bones named and parented as "bones";
 #   2. exactly one mesh, deformed by that armature, with as many vertices as expected;
@@ -17,7 +20,12 @@
 #   4. the vertex groups carry the expected weights (within 1e-4);
 #   5. rotating pose_bone by 40 degrees in pose mode moves each vertex exactly as linear
 #      blend skinning predicts: a vertex moves by its weight on the bone and the bone's
-#      descendants; a vertex with zero weight there stays in place.
+#      descendants; a vertex with zero weight there stays in place;
+#   6. with "texture": the mesh's UV layer holds exactly the expected UVs (v flipped into
+#      Blender's convention), and its material's Principled BSDF takes Base Color from an
+#      image texture of that size whose top-left texel has the expected colour. A glTF
+#      file splits a vertex per UV on a seam: then several imported vertices may sit at
+#      one expected position (checks 2-5 compare positions, not counts).
 # Prints one JSON line with the figures; exit code 0 on success, 1 on any failed check
 # (the message on stderr says which), 2 on bad arguments.
 import json
@@ -94,14 +102,16 @@ def check(path, expect):
         raise CheckFailed(f"mesh {obj.name} has {len(mods)} armature modifiers on {arm.name}")
     expected = [model_to_blender(p) for p in expect["vertices"]]
     rest = world_vertices(obj)
-    if len(rest) != len(expected):
+    texture = expect.get("texture")
+    split = texture is not None and ext in (".glb", ".gltf")
+    if len(rest) != len(expected) and not (split and len(rest) > len(expected)):
         raise CheckFailed(f"{len(rest)} vertices imported, expected {len(expected)}")
 
     # 3. Upright at true size: match every vertex by position. Both importers keep the
     # file's vertex order; when they do, vertex i must sit at expected i (this also covers
     # meshes with coincident vertices, e.g. the two sheets of a cut with no gap).
-    in_order = all((rest[i] - mathutils.Vector(p)).length <= float(expect.get("tolerance_m", 1e-4))
-                   for i, p in enumerate(expected))
+    in_order = len(rest) == len(expected) and all(
+        (rest[i] - mathutils.Vector(p)).length <= float(expect.get("tolerance_m", 1e-4)) for i, p in enumerate(expected))
     tree = mathutils.kdtree.KDTree(len(rest))
     for i, p in enumerate(rest):
         tree.insert(p, i)
@@ -120,6 +130,14 @@ def check(path, expect):
         match = list(range(len(expected)))
     elif len(set(match)) != len(match):
         raise CheckFailed("two expected vertices matched one imported vertex")
+    if split:  # every imported vertex is one of the expected ones
+        back = mathutils.kdtree.KDTree(len(expected))
+        for i, p in enumerate(expected):
+            back.insert(p, i)
+        back.balance()
+        for i, p in enumerate(rest):
+            if back.find(p)[2] > tol:
+                raise CheckFailed(f"imported vertex {i} is no expected vertex")
     for axis in range(3):
         lo_have = min(p[axis] for p in rest)
         hi_have = max(p[axis] for p in rest)
@@ -189,9 +207,55 @@ def check(path, expect):
     if moved == 0 or still == 0:
         raise CheckFailed(f"the pose test needs moving and still vertices: {moved} moved, "
                           f"{still} still")
-    return {"file": path, "vertices": len(rest), "bones": len(have),
+    textured = check_texture(obj, texture) if texture is not None else None
+    return {"file": path, "vertices": len(rest), "bones": len(have), "texture": textured,
             "max_position_error_m": worst, "max_weight_error": max_weight_error,
             "max_pose_error_m": max_pose_error, "moved": moved, "still": still}
+
+
+def check_texture(obj, texture):
+    mesh = obj.data
+    if not mesh.uv_layers:
+        raise CheckFailed("the textured mesh was imported without a UV layer")
+    layer = mesh.uv_layers.active or mesh.uv_layers[0]
+    have = [(d.uv[0], d.uv[1]) for d in layer.data]
+    want = [(u, 1.0 - v) for u, v in texture["uvs"]]
+
+    def tree_of(points):
+        tree = mathutils.kdtree.KDTree(len(points))
+        for i, (u, v) in enumerate(points):
+            tree.insert((u, v, 0.0), i)
+        tree.balance()
+        return tree
+
+    # Within 1e-3 both ways (glTF stores UVs in steps of 1/65535).
+    for name, points, other in (("imported", have, tree_of(want)), ("expected", want, tree_of(have))):
+        for u, v in points:
+            if other.find((u, v, 0.0))[2] > 1e-3:
+                raise CheckFailed(f"{name} UV ({u:.4f}, {v:.4f}) has no counterpart (Blender's v runs up)")
+    if not obj.material_slots or obj.material_slots[0].material is None:
+        raise CheckFailed("the textured mesh has no material")
+    material = obj.material_slots[0].material
+    if not material.use_nodes:
+        raise CheckFailed(f"material {material.name} uses no nodes")
+    bsdf = [n for n in material.node_tree.nodes if n.type == "BSDF_PRINCIPLED"]
+    if len(bsdf) != 1:
+        raise CheckFailed(f"material {material.name} has {len(bsdf)} Principled BSDFs")
+    links = bsdf[0].inputs["Base Color"].links
+    if not links or links[0].from_node.type != "TEX_IMAGE":
+        source = links[0].from_node.type if links else "nothing"
+        raise CheckFailed(f"Base Color comes from {source}, not an image texture")
+    image = links[0].from_node.image
+    if image is None or tuple(image.size) != (texture["width"], texture["height"]):
+        raise CheckFailed(f"the image texture is {None if image is None else tuple(image.size)}, "
+                          f"expected {(texture['width'], texture['height'])}")
+    w, h = image.size
+    pixels = image.pixels[:]  # bottom row first, RGBA floats
+    at = ((h - 1) * w) * 4
+    rgb = [round(255 * pixels[at + k]) for k in range(3)]
+    if any(abs(a - b) > 1 for a, b in zip(rgb, texture["top_left_rgb"])):
+        raise CheckFailed(f"the image's top-left texel is {rgb}, expected {texture['top_left_rgb']}")
+    return {"uvs": len(set(have)), "image": [w, h], "material": material.name}
 
 
 def main():

@@ -56,4 +56,13 @@ if [ "${SKELSEG_NO_TOOLS:-0}" != "1" ]; then
   else
     "$validator_dir/install.sh"
   fi
+  # three.js, whose GLTFLoader the tests load the .glb files with (tools/threejs_load).
+  three_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/threejs_load"
+  want_three="$(node -p "require('$three_dir/package-lock.json').packages['node_modules/three'].version")"
+  have_three="$(node -p "try { require('$three_dir/node_modules/three/package.json').version } catch (e) { '' }")"
+  if [ "$have_three" = "$want_three" ]; then
+    echo "install_deps: three $have_three present"
+  else
+    "$three_dir/install.sh"
+  fi
 fi

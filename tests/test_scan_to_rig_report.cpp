@@ -62,8 +62,9 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
     bone_items += s["name"] == "distance" ? 1 : 0;
   }
   EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "colors", "index", "radii",
-                                              "distance", "segment", "surface", "mesh", "weights", "skin", "figures_nodes", "figures_mesh",
-                                              "figures_removed", "figures_poses", "figures"}));
+                                              "distance", "segment", "surface", "mesh", "weights", "skin", "texture", "rig",
+                                              "figures_nodes", "figures_mesh", "figures_removed", "figures_poses",
+                                              "figures_texture", "figures"}));
   EXPECT_EQ(bone_items, 17u);
 
   // The rig files and the page, named in the report and present (judged in
@@ -80,6 +81,7 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
   const std::string html = read_text(out / "report.html");
   EXPECT_NE(html.find("Test poses"), std::string::npos);
   EXPECT_NE(html.find("Nodes on the annotated frames"), std::string::npos);
+  EXPECT_NE(html.find("<h2>Texture</h2>"), std::string::npos);
 
   // Mesh: closed, a few parts at most (the toy, and specks the clean-up keeps).
   EXPECT_TRUE(report["mesh"]["watertight"].get<bool>()) << report["mesh"];

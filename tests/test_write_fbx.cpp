@@ -402,6 +402,21 @@ TEST(WriteFbx, BlenderImportsItUprightWithWorkingSkin) {
   EXPECT_NE(result.output.find("blender_check_rig: {"), std::string::npos) << result.output;
 }
 
+// The texture travels inside the .fbx (a Video's Content) and Blender hangs it on the
+// material's base colour, with the UVs of every corner.
+TEST(WriteFbx, BlenderImportsTheEmbeddedTextureOnTheMaterial) {
+  const std::string missing = testing::blender_missing();
+  if (!missing.empty()) GTEST_SKIP() << "Blender check not run: " << missing;
+  ScratchDir dir("write_fbx_blender_textured");
+  const Rig rig = testing::textured_cylinder_rig();
+  write_fbx(rig, (dir / "textured.fbx").string());
+  // Only the .fbx: Blender must not find the image beside it.
+  ASSERT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
+  const testing::CommandResult result = testing::run_blender_check(dir / "textured.fbx", rig, "spine");
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("\"texture\": {\"uvs\""), std::string::npos) << result.output;
+}
+
 TEST(WriteFbx, BadRigIsAnInputErrorAndNothingIsWritten) {
   ScratchDir dir("write_fbx_bad");
   const std::string path = (dir / "bad.fbx").string();

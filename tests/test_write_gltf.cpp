@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
 #include "skelseg/core/error.h"
 #include "support/export_test_rig.h"
 #include "support/testing.h"
@@ -228,6 +230,92 @@ TEST(WriteGltf, BlenderImportsItUprightWithWorkingSkin) {
   const testing::CommandResult result = testing::run_blender_check(dir / "cylinder.glb", rig, "spine");
   EXPECT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("blender_check_rig: {"), std::string::npos) << result.output;
+}
+
+// A textured rig: one glTF vertex per (vertex, UV) pair, so every triangle corner reads
+// back its own position, weights and UV; the PNG is inside the file as the material's
+// base colour; COLOR_0 is left out (glTF would multiply it into the texture).
+TEST(WriteGltf, TexturedRigCarriesItsUvsAndImage) {
+  ScratchDir dir("write_gltf_textured");
+  const Rig rig = testing::textured_cylinder_rig();
+  write_gltf(rig, (dir / "textured.glb").string());
+  const tinygltf::Model model = load_glb(dir / "textured.glb");
+  ASSERT_EQ(model.meshes.size(), 1u);
+  const tinygltf::Primitive& primitive = model.meshes[0].primitives[0];
+  EXPECT_EQ(primitive.attributes.count("COLOR_0"), 0u);
+  ASSERT_EQ(primitive.attributes.count("TEXCOORD_0"), 1u);
+  const int position = primitive.attributes.at("POSITION"), uv = primitive.attributes.at("TEXCOORD_0");
+  const int weights = primitive.attributes.at("WEIGHTS_0");
+  const size_t written = model.accessors[size_t(position)].count;
+  // The side's seam (u = 0 and u = 1) and the caps' rims split vertices; nothing else does.
+  EXPECT_GT(written, rig.mesh.vertex_count());
+  EXPECT_LE(written, rig.mesh.vertex_count() + 17 + 2 * 24 + 2);
+  const std::vector<double> index = read_gltf_accessor(model, primitive.indices, 1, "textured.glb", "indices");
+  ASSERT_EQ(index.size(), 3 * rig.mesh.triangles.size());
+  for (size_t t = 0; t < rig.mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const size_t g = size_t(index[3 * t + size_t(k)]);
+      const size_t v = size_t(rig.mesh.triangles[t][size_t(k)]);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(component(model, position, g, a), rig.mesh.positions[v][a], 4e-5) << "corner " << t << "," << k;
+      for (int a = 0; a < 2; ++a)
+        ASSERT_NEAR(component(model, uv, g, a), rig.texture.corner_uv[t][size_t(k)][a], 1.0 / 65535) << t << "," << k;
+      ASSERT_NEAR(component(model, weights, g, 0), rig.skin.weights[v][0], 1e-6);
+    }
+  ASSERT_EQ(model.images.size(), 1u);
+  EXPECT_EQ(model.images[0].mimeType, "image/png");
+  const tinygltf::BufferView& view = model.bufferViews[size_t(model.images[0].bufferView)];
+  const std::string stored(reinterpret_cast<const char*>(model.buffers[0].data.data() + view.byteOffset), view.byteLength);
+  EXPECT_EQ(stored, rig.texture.png);
+  ASSERT_EQ(model.materials.size(), 1u);
+  EXPECT_EQ(model.materials[0].pbrMetallicRoughness.baseColorTexture.index, 0);
+  EXPECT_EQ(model.textures.at(0).source, 0);
+  expect_validator_clean(dir / "textured.glb");
+}
+
+TEST(WriteGltf, BlenderImportsTheTextureOnTheMaterial) {
+  const std::string missing = testing::blender_missing();
+  if (!missing.empty()) GTEST_SKIP() << "Blender check not run: " << missing;
+  ScratchDir dir("write_gltf_blender_textured");
+  const Rig rig = testing::textured_cylinder_rig();
+  write_gltf(rig, (dir / "textured.glb").string());
+  const testing::CommandResult result = testing::run_blender_check(dir / "textured.glb", rig, "spine");
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("\"texture\": {\"uvs\""), std::string::npos) << result.output;
+}
+
+// A web viewer's loader: three.js builds one skinned mesh with its bones, the UVs and the
+// texture (untextured: the vertex colours, which it then applies).
+TEST(WriteGltf, ThreeJsLoadsTheSkinnedMeshAndItsTexture) {
+  const std::string missing = testing::threejs_missing();
+  if (!missing.empty()) GTEST_SKIP() << "three.js check not run: " << missing;
+  ScratchDir dir("write_gltf_threejs");
+  for (const bool textured : {true, false}) {
+    const Rig rig = textured ? testing::textured_cylinder_rig() : testing::cylinder_rig();
+    const fs::path glb = dir / (textured ? "textured.glb" : "plain.glb");
+    write_gltf(rig, glb.string());
+    const testing::CommandResult result = testing::run_threejs_load(glb);
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const nlohmann::json loaded = nlohmann::json::parse(result.output);
+    ASSERT_EQ(loaded.at("meshes").size(), 1u) << result.output;
+    const nlohmann::json& mesh = loaded["meshes"][0];
+    EXPECT_TRUE(mesh.at("skinned").get<bool>());
+    EXPECT_EQ(mesh.at("bones"), rig.joints.size());
+    EXPECT_EQ(mesh.at("triangles"), rig.mesh.triangles.size());
+    const auto attributes = mesh.at("attributes").get<std::vector<std::string>>();
+    const bool has_uv = std::find(attributes.begin(), attributes.end(), "uv") != attributes.end();
+    const bool has_color = std::find(attributes.begin(), attributes.end(), "color") != attributes.end();
+    EXPECT_EQ(has_uv, textured) << result.output;
+    EXPECT_EQ(has_color, !textured) << result.output;
+    EXPECT_EQ(mesh.at("vertex_colors").get<bool>(), !textured);
+    if (textured) {
+      ASSERT_TRUE(mesh.at("texture").is_object()) << result.output;
+      EXPECT_EQ(mesh["texture"].at("width"), rig.texture.width);
+      EXPECT_EQ(mesh["texture"].at("height"), rig.texture.height);
+    } else {
+      EXPECT_TRUE(mesh.at("texture").is_null());
+    }
+  }
 }
 
 // Beyond 1 m from the origin normalised int16 cannot hold a position: float32 then, and the

@@ -8,6 +8,9 @@
 // 0.3. Weights by height: a vertex below y = 0.1 belongs to pelvis, between 0.1 and 0.2
 // to spine, above 0.2 to neck (head moves nothing), blended linearly within 0.03 m of
 // the two inner joints (two influences there). Unused slots: joint 0, weight 0.
+// textured_cylinder_rig(): the same with a 64 x 32 texture: the side wrapped once around
+// (u = angle / 2 pi, v = 1 - y / height, so the wrap is a seam: u = 0 and u = 1 at one
+// vertex), each cap a disc in the image's bottom-left square; the image a colour ramp.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -17,7 +20,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 #include "skelseg/core/rig.h"
+#include "skelseg/io/decode_png.h"
+#include "skelseg/io/encode_png.h"
 #include "testing.h"
 
 namespace skelseg::testing {
@@ -89,6 +96,45 @@ inline Rig cylinder_rig(int segments = 24, int rings = 17) {
   return rig;
 }
 
+inline Rig textured_cylinder_rig(int segments = 24, int rings = 17) {
+  constexpr double kPi = 3.14159265358979323846;
+  Rig rig = cylinder_rig(segments, rings);
+  const float height = 0.4f;
+  auto side_uv = [&](int32_t v, bool wrap) {
+    const Eigen::Vector3f& p = rig.mesh.positions[size_t(v)];
+    double a = std::atan2(-p.z(), p.x());
+    if (a < 0) a += 2 * kPi;
+    double u = a / (2 * kPi);
+    if (wrap && u < 1e-6) u = 1.0;
+    return Eigen::Vector2f(float(u), float(1.0 - p.y() / height));
+  };
+  const int bottom = segments * rings, top = bottom + 1;
+  for (const auto& tri : rig.mesh.triangles) {
+    std::array<Eigen::Vector2f, 3> uv;
+    const bool cap = tri[0] == bottom || tri[0] == top;
+    if (cap) {  // a disc around (0.125, 0.75) (bottom) or (0.375, 0.75) (top)
+      const float cx = tri[0] == bottom ? 0.125f : 0.375f;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3f& p = rig.mesh.positions[size_t(tri[size_t(k)])];
+        uv[size_t(k)] = Eigen::Vector2f(cx + 2.0f * p.x(), 0.75f + 2.0f * p.z());
+      }
+    } else {
+      // A triangle across the wrap (one corner at angle 0 after one near 2 pi) takes u = 1 there.
+      bool near_end = false;
+      for (int32_t v : tri) near_end = near_end || side_uv(v, false).x() > 0.5f;
+      for (int k = 0; k < 3; ++k) uv[size_t(k)] = side_uv(tri[size_t(k)], near_end);
+    }
+    rig.texture.corner_uv.push_back(uv);
+  }
+  cv::Mat bgr(32, 64, CV_8UC3);
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(4 * x), uint8_t(8 * y), 200);
+  rig.texture.png = encode_png(bgr);
+  rig.texture.width = 64;
+  rig.texture.height = 32;
+  return rig;
+}
+
 // What blender_check_rig.py compares against (model frame).
 inline nlohmann::json blender_expectation(const Rig& rig, const std::string& pose_bone) {
   nlohmann::json bones = nlohmann::json::array();
@@ -109,8 +155,17 @@ inline nlohmann::json blender_expectation(const Rig& rig, const std::string& pos
     }
     weights.push_back(w);
   }
-  return {{"bones", bones}, {"vertices", vertices}, {"weights", weights},
-          {"pose_bone", pose_bone}, {"tolerance_m", 1e-4}};
+  nlohmann::json out = {{"bones", bones}, {"vertices", vertices}, {"weights", weights},
+                        {"pose_bone", pose_bone}, {"tolerance_m", 1e-4}};
+  if (!rig.texture.empty()) {
+    nlohmann::json uvs = nlohmann::json::array();
+    for (const auto& corners : rig.texture.corner_uv)
+      for (const Eigen::Vector2f& uv : corners) uvs.push_back({uv.x(), uv.y()});
+    const cv::Vec3b bgr = decode_png(rig.texture.png, "texture", "png").at<cv::Vec3b>(0, 0);
+    out["texture"] = {{"width", rig.texture.width}, {"height", rig.texture.height}, {"uvs", uvs},
+                      {"top_left_rgb", {bgr[2], bgr[1], bgr[0]}}};
+  }
+  return out;
 }
 
 inline bool have_command(const std::string& name) {
@@ -129,6 +184,19 @@ inline std::string gltf_validator_missing() {
 inline CommandResult run_gltf_validator(const std::filesystem::path& glb) {
   return run_shell("node '" + (repo_dir() / "tools/gltf_validator/validate.js").string() + "' '" +
                    glb.string() + "'");
+}
+
+// Why three.js cannot load files here, or "" when it can.
+inline std::string threejs_missing() {
+  if (!have_command("node")) return "node is not installed (scripts/install_deps.sh)";
+  if (!std::filesystem::exists(repo_dir() / "tools/threejs_load/node_modules/three/package.json"))
+    return "three is not installed (tools/threejs_load/install.sh)";
+  return "";
+}
+
+// tools/threejs_load/load_glb.mjs on a .glb: what three.js's GLTFLoader built, one JSON line.
+inline CommandResult run_threejs_load(const std::filesystem::path& glb) {
+  return run_shell("node '" + (repo_dir() / "tools/threejs_load/load_glb.mjs").string() + "' '" + glb.string() + "' 2>&1");
 }
 
 inline std::string blender_missing() {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "skelseg/core/mesh.h"
+#include "skelseg/core/mesh_texture.h"
 
 namespace skelseg {
 
@@ -37,6 +38,7 @@ struct Rig {
   std::vector<RigJoint> joints;   // parents come before children
   Mesh mesh;
   SkinWeights skin;
+  MeshTexture texture;  // empty: no texture (the vertex colours only)
 };
 
 }  // namespace skelseg

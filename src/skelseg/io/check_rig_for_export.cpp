@@ -42,6 +42,16 @@ void check_rig_for_export(const Rig& rig, const std::string& file) {
   }
 
   const size_t joints = rig.joints.size();
+  if (!rig.texture.empty()) {
+    if (rig.texture.corner_uv.size() != mesh.triangles.size())
+      fail("texture/corner_uv", std::to_string(rig.texture.corner_uv.size()) + " entries for " +
+                                    std::to_string(mesh.triangles.size()) + " triangles");
+    for (size_t t = 0; t < rig.texture.corner_uv.size(); ++t)
+      for (const Eigen::Vector2f& uv : rig.texture.corner_uv[t])
+        if (!(uv.x() >= 0 && uv.x() <= 1 && uv.y() >= 0 && uv.y() <= 1))
+          fail("texture/corner_uv/" + std::to_string(t), "a texture coordinate outside [0, 1]");
+    if (rig.texture.width <= 0 || rig.texture.height <= 0) fail("texture", "an empty atlas");
+  }
   if (joints == 0) fail("joints", "no joints: a skin needs at least one");
   if (joints > 65535) fail("joints", std::to_string(joints) + " joints (at most 65535)");
   std::unordered_set<std::string> names;

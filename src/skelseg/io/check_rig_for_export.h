@@ -6,7 +6,8 @@
 // parallel to positions; finite positions; finite, non-zero normals; triangle indices
 // in range; at least one joint, names non-empty and unique, parents before children,
 // exactly one root (a skin needs a common root); skin joints in range, weights finite,
-// >= 0, summing to 1 within 1e-3.
+// >= 0, summing to 1 within 1e-3; with a texture, one UV triple per triangle, each in
+// [0, 1], and a non-empty atlas.
 // Errors: InputError(file, field, message), field naming the element, e.g.
 // "skin/weights/12" or "joints/3/parent".
 #pragma once

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <limits>
+#include <unordered_map>
 #include <vector>
 
 #include "skelseg/core/error.h"
@@ -221,13 +222,19 @@ std::string fbx_bytes(const Rig& rig, const std::string& source, const std::stri
   const int64_t mesh_model_id = 1001;
   const int64_t skin_id = 1002;
   const int64_t pose_id = 1003;
+  const int64_t material_id = 1004;
+  const int64_t texture_id = 1005;
+  const int64_t video_id = 1006;
+  const bool textured = !rig.texture.empty();
+  const std::string texture_file = mesh_name + ".png";  // the embedded image's name
   auto joint_id = [](size_t j) { return static_cast<int64_t>(10000 + 3 * j); };
   auto attribute_id = [](size_t j) { return static_cast<int64_t>(10001 + 3 * j); };
   auto cluster_id = [](size_t j) { return static_cast<int64_t>(10002 + 3 * j); };
 
   std::string out;
   // Rough size, to append without reallocating: vertex arrays, indices, clusters.
-  out.reserve(200 * joints + n * (24 + 24 + 32 + 4 * 12) + mesh.triangles.size() * 24 + 4096);
+  out.reserve(200 * joints + n * (24 + 24 + 32 + 4 * 12) + mesh.triangles.size() * 24 + 4096 +
+              (textured ? rig.texture.png.size() + mesh.triangles.size() * 60 : 0));
   out.append("Kaydara FBX Binary  ", 20);
   out.append("\0\x1a\0", 3);
   out.append(reinterpret_cast<const char*>(&kFbxVersion), 4);
@@ -278,7 +285,7 @@ std::string fbx_bytes(const Rig& rig, const std::string& source, const std::stri
   // (skin + clusters), pose.
   w.begin("Definitions");
   w.leaf_i32("Version", 100);
-  w.leaf_i32("Count", static_cast<int32_t>(1 + (1 + joints) + joints + 1 + (1 + joints) + 1));
+  w.leaf_i32("Count", static_cast<int32_t>(1 + (1 + joints) + joints + 1 + (1 + joints) + 1 + (textured ? 3 : 0)));
   auto object_type = [&](const char* type, size_t count) {
     w.begin("ObjectType"); w.string(type);
     w.leaf_i32("Count", static_cast<int32_t>(count));
@@ -290,6 +297,11 @@ std::string fbx_bytes(const Rig& rig, const std::string& source, const std::stri
   object_type("Geometry", 1);
   object_type("Deformer", 1 + joints);
   object_type("Pose", 1);
+  if (textured) {
+    object_type("Material", 1);
+    object_type("Texture", 1);
+    object_type("Video", 1);
+  }
   w.end();
 
   w.begin("Objects");
@@ -339,9 +351,49 @@ std::string fbx_bytes(const Rig& rig, const std::string& source, const std::stri
     w.leaf_i32_array("ColorIndex", corners);
     w.end();
 
+    if (textured) {
+      // UVs per polygon corner, deduplicated; FBX's v runs up the image (glTF's down).
+      w.begin("LayerElementUV"); w.i32(0);
+      w.leaf_i32("Version", 101);
+      w.leaf_string("Name", "UVMap");
+      w.leaf_string("MappingInformationType", "ByPolygonVertex");
+      w.leaf_string("ReferenceInformationType", "IndexToDirect");
+      std::vector<double> uv;
+      std::vector<int32_t> uv_index(3 * mesh.triangles.size());
+      std::unordered_map<uint64_t, int32_t> seen;
+      for (size_t t = 0; t < mesh.triangles.size(); ++t)
+        for (int c = 0; c < 3; ++c) {
+          const Eigen::Vector2f& q = rig.texture.corner_uv[t][size_t(c)];
+          uint32_t bits[2];
+          std::memcpy(&bits[0], &q.x(), 4);
+          std::memcpy(&bits[1], &q.y(), 4);
+          auto [it, fresh] = seen.emplace((uint64_t(bits[0]) << 32) | bits[1], int32_t(uv.size() / 2));
+          if (fresh) {
+            uv.push_back(q.x());
+            uv.push_back(1.0 - double(q.y()));
+          }
+          uv_index[3 * t + size_t(c)] = it->second;
+        }
+      w.leaf_f64_array("UV", uv);
+      w.leaf_i32_array("UVIndex", uv_index);
+      w.end();
+      w.begin("LayerElementMaterial"); w.i32(0);
+      w.leaf_i32("Version", 101);
+      w.leaf_string("Name", "");
+      w.leaf_string("MappingInformationType", "AllSame");
+      w.leaf_string("ReferenceInformationType", "IndexToDirect");
+      w.leaf_i32_array("Materials", std::vector<int32_t>{0});
+      w.end();
+    }
+
     w.begin("Layer"); w.i32(0);
     w.leaf_i32("Version", 100);
-    for (const char* type : {"LayerElementNormal", "LayerElementColor"}) {
+    std::vector<const char*> layers = {"LayerElementNormal", "LayerElementColor"};
+    if (textured) {
+      layers.push_back("LayerElementUV");
+      layers.push_back("LayerElementMaterial");
+    }
+    for (const char* type : layers) {
       w.begin("LayerElement");
       w.leaf_string("Type", type);
       w.leaf_i32("TypedIndex", 0);
@@ -423,6 +475,40 @@ std::string fbx_bytes(const Rig& rig, const std::string& source, const std::stri
   pose_node(mesh_model_id, Eigen::Vector3d::Zero());
   for (size_t j = 0; j < joints; ++j) pose_node(joint_id(j), rig.joints[j].position);
   w.end();
+  if (textured) {
+    // A matte material whose diffuse colour is the texture, embedded in the file (the
+    // Video's Content), so one .fbx carries everything, as the .glb does.
+    w.begin("Material"); w.i64(material_id); w.string(object_name(mesh_name, "Material")); w.string("");
+    w.leaf_i32("Version", 102);
+    w.leaf_string("ShadingModel", "lambert");
+    w.leaf_i32("MultiLayer", 0);
+    w.begin("Properties70");
+    w.p_vector("DiffuseColor", "Color", Eigen::Vector3d(1, 1, 1));
+    w.p_double("DiffuseFactor", 1.0);
+    w.end();
+    w.end();
+    w.begin("Texture"); w.i64(texture_id); w.string(object_name(mesh_name, "Texture")); w.string("");
+    w.leaf_string("Type", "TextureVideoClip");
+    w.leaf_i32("Version", 202);
+    w.leaf_string("TextureName", object_name(mesh_name, "Texture"));
+    w.begin("Properties70");
+    w.p_string("UVSet", "KString", "UVMap");
+    w.end();
+    w.leaf_string("Media", object_name(mesh_name, "Video"));
+    w.leaf_string("FileName", texture_file);
+    w.leaf_string("RelativeFilename", texture_file);
+    w.end();
+    w.begin("Video"); w.i64(video_id); w.string(object_name(mesh_name, "Video")); w.string("Clip");
+    w.leaf_string("Type", "Clip");
+    w.begin("Properties70");
+    w.p_string("Path", "KString", texture_file);
+    w.end();
+    w.leaf_i32("UseMipMap", 0);
+    w.leaf_string("Filename", texture_file);
+    w.leaf_string("RelativeFilename", texture_file);
+    w.begin("Content"); w.raw(rig.texture.png.data(), rig.texture.png.size()); w.end();
+    w.end();
+  }
   w.end();  // Objects
 
   w.begin("Connections");
@@ -437,6 +523,11 @@ std::string fbx_bytes(const Rig& rig, const std::string& source, const std::stri
     connect(attribute_id(j), joint_id(j));
   }
   connect(skin_id, geometry_id);
+  if (textured) {
+    connect(material_id, mesh_model_id);
+    w.begin("C"); w.string("OP"); w.i64(texture_id); w.i64(material_id); w.string("DiffuseColor"); w.end();
+    connect(video_id, texture_id);
+  }
   for (size_t j = 0; j < joints; ++j) {
     connect(cluster_id(j), skin_id);
     connect(joint_id(j), cluster_id(j));

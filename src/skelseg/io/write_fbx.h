@@ -23,8 +23,14 @@
 //     a Deformer "Skin" with one SubDeformer "Cluster" per joint (Indexes, Weights of
 //     the vertices it moves, Transform = translation(-joint), TransformLink =
 //     translation(joint)); a Pose "BindPose" with the mesh and every joint;
+//   with a texture (Rig::texture): LayerElementUV "UVMap" (ByPolygonVertex/IndexToDirect,
+//     deduplicated, v = 1 - glTF's v) and LayerElementMaterial (AllSame, material 0) in
+//     layer 0; a Material (lambert, DiffuseColor white), a Texture "TextureVideoClip" and
+//     a Video "Clip" whose Content embeds the PNG (FileName/RelativeFilename: NAME.png,
+//     the name Blender's importer packs it under);
 //   Connections (OO): mesh model -> root, geometry -> mesh model, joints -> parent or
-//     root, attribute -> joint, skin -> geometry, cluster -> skin, joint -> cluster.
+//     root, attribute -> joint, skin -> geometry, cluster -> skin, joint -> cluster;
+//     material -> mesh model, texture -> material (OP "DiffuseColor"), video -> texture.
 // Arrays of 128 bytes or more are zlib-compressed (array encoding 1, level 1, as Blender's
 // exporter writes them: issue 24 item 3); smaller ones are raw (encoding 0).
 // The FileId/CreationTime/footer are fixed, so the same rig gives the same bytes.

@@ -9,6 +9,7 @@
 #include <limits>
 #include <ostream>
 #include <streambuf>
+#include <unordered_map>
 
 #include "skelseg/core/error.h"
 #include "skelseg/io/check_rig_for_export.h"
@@ -94,22 +95,71 @@ void put(unsigned char*& out, T value) {
   out += sizeof value;
 }
 
+// A texture coordinate as glTF's normalised uint16 (KHR_mesh_quantization): 1/65535 of
+// the atlas, 1/32 texel of a 2048 one.
+std::array<uint16_t, 2> quantised_uv(const Eigen::Vector2f& uv) {
+  auto q = [](float x) { return static_cast<uint16_t>(std::lround(std::clamp(x, 0.0f, 1.0f) * 65535.0f)); };
+  return {q(uv.x()), q(uv.y())};
+}
+
+// glTF attributes are per vertex, and a vertex on a texture chart's seam has one UV in
+// each chart: one glTF vertex per (vertex, UV) pair, every other attribute copied.
+struct SplitRig {
+  Rig rig;
+  std::vector<std::array<uint16_t, 2>> uv;  // per split vertex
+};
+
+SplitRig split_by_uv(const Rig& rig) {
+  SplitRig out;
+  out.rig.name = rig.name;
+  out.rig.joints = rig.joints;
+  const Mesh& m = rig.mesh;
+  Mesh& s = out.rig.mesh;
+  std::unordered_map<uint64_t, int32_t> index;
+  index.reserve(m.positions.size() * 5 / 4);
+  s.triangles.resize(m.triangles.size());
+  for (size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = m.triangles[t][size_t(k)];
+      const auto q = quantised_uv(rig.texture.corner_uv[t][size_t(k)]);
+      const uint64_t key = (uint64_t(uint32_t(v)) << 32) | (uint64_t(q[0]) << 16) | q[1];
+      auto [it, fresh] = index.emplace(key, int32_t(s.positions.size()));
+      s.triangles[t][size_t(k)] = it->second;
+      if (!fresh) continue;
+      s.positions.push_back(m.positions[size_t(v)]);
+      s.normals.push_back(m.normals[size_t(v)]);
+      s.colors.push_back(m.colors[size_t(v)]);
+      s.bone.push_back(m.bone[size_t(v)]);
+      s.solid_voxel.push_back(m.solid_voxel[size_t(v)]);
+      s.part.push_back(m.part[size_t(v)]);
+      out.rig.skin.joints.push_back(rig.skin.joints[size_t(v)]);
+      out.rig.skin.weights.push_back(rig.skin.weights[size_t(v)]);
+      out.uv.push_back(q);
+    }
+  return out;
+}
+
 }  // namespace
 
-std::string glb_bytes(const Rig& rig, const std::string& source, const std::string& name_override) {
-  const std::string& name = name_override.empty() ? rig.name : name_override;
-  check_rig_for_export(rig, source);
+std::string glb_bytes(const Rig& textured_or_not, const std::string& source, const std::string& name_override) {
+  const std::string& name = name_override.empty() ? textured_or_not.name : name_override;
+  check_rig_for_export(textured_or_not, source);
+  const bool textured = !textured_or_not.texture.empty();
+  SplitRig split;
+  if (textured) split = split_by_uv(textured_or_not);
+  const Rig& rig = textured ? split.rig : textured_or_not;
   const Mesh& mesh = rig.mesh;
   const size_t n = mesh.vertex_count();
   const size_t joints = rig.joints.size();
+  const std::string& png = textured_or_not.texture.png;
 
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = std::string("skelseg ") + SKELSEG_VERSION;
   // Positions, normals, colours, joints (at most 8 bytes), weights, indices (at most 4
   // bytes each), matrices; each view padded by at most 3 bytes.
-  BufferBuilder buffer(model, n * (12 + 12 + 12 + 8 + 16) + mesh.triangles.size() * 12 +
-                                  joints * 64 + 7 * 3);
+  BufferBuilder buffer(model, n * (12 + 12 + 12 + 8 + 16 + 4) + mesh.triangles.size() * 12 +
+                                  joints * 64 + png.size() + 9 * 3);
 
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
@@ -169,7 +219,25 @@ std::string glb_bytes(const Rig& rig, const std::string& source, const std::stri
     model.extensionsUsed.push_back("KHR_mesh_quantization");
     model.extensionsRequired.push_back("KHR_mesh_quantization");
   }
-  {  // COLOR_0, linear, as normalised uint16 (core glTF allows it), padded to 8 bytes.
+  if (textured) {  // TEXCOORD_0 as normalised uint16 (KHR_mesh_quantization), 4 bytes.
+    auto [view, out] = buffer.add_view(n * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+    for (const auto& q : split.uv) {
+      put(out, q[0]);
+      put(out, q[1]);
+    }
+    primitive.attributes["TEXCOORD_0"] =
+        buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC2, n, true);
+    if (std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(), "KHR_mesh_quantization") ==
+        model.extensionsUsed.end()) {
+      model.extensionsUsed.push_back("KHR_mesh_quantization");
+      model.extensionsRequired.push_back("KHR_mesh_quantization");
+    }
+  }
+  // COLOR_0, linear, as normalised uint16 (core glTF allows it), padded to 8 bytes. Not
+  // with a texture: glTF makes COLOR_0 a multiplier of the base colour (specification
+  // 3.9.2; three.js and Blender's importer apply it), so the fused colour would darken
+  // the photos' (the FBX keeps its colour layer, which importers do not multiply).
+  if (!textured) {
     static const std::array<float, 256> linear = srgb_to_linear_table();
     auto [view, out] = buffer.add_view(n * 8, TINYGLTF_TARGET_ARRAY_BUFFER, 8);
     for (const auto& rgb : mesh.colors) {
@@ -240,6 +308,24 @@ std::string glb_bytes(const Rig& rig, const std::string& source, const std::stri
   // The default glTF material is fully metallic; a plush toy is not.
   material.pbrMetallicRoughness.metallicFactor = 0.0;
   material.pbrMetallicRoughness.roughnessFactor = 1.0;
+  if (textured) {  // The atlas as a PNG inside the BIN chunk.
+    auto [view, out] = buffer.add_view(png.size(), 0);
+    std::memcpy(out, png.data(), png.size());
+    tinygltf::Image image;
+    image.bufferView = view;
+    image.mimeType = "image/png";
+    model.images.push_back(image);
+    tinygltf::Sampler sampler;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    model.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.source = 0;
+    texture.sampler = 0;
+    model.textures.push_back(texture);
+    material.pbrMetallicRoughness.baseColorTexture.index = 0;
+  }
   model.materials.push_back(material);
   primitive.material = 0;
 

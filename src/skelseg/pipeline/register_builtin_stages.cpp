@@ -7,6 +7,7 @@
 #include "skelseg/segment/register_segment_stages.h"
 #include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/fusion/register_fusion_stages.h"
+#include "skelseg/texture/register_texture_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 
 namespace skelseg {
@@ -21,6 +22,7 @@ void register_builtin_stages(StageRegistry& registry) {
   register_segment_stages(registry);
   register_mesh_stages(registry);
   register_skin_stages(registry);
+  register_texture_stages(registry);
   register_report_stages(registry);
 }
 

@@ -11,6 +11,7 @@
 #include "skelseg/report/render_node_frames.h"
 #include "skelseg/report/render_removed_voxels.h"
 #include "skelseg/report/render_test_poses.h"
+#include "skelseg/report/render_texture_views.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/skin/register_skin_stages.h"
 
@@ -138,18 +139,44 @@ void register_report_stages(StageRegistry& registry) {
     registry.add(std::move(s));
   }
   {
+    Stage s;
+    s.name = "report_texture_views";
+    s.version = 1;
+    s.options_section = "report";
+    s.default_options = {{"image_size", ReportFigureOptions{}.image_size}, {"texture_frames", 9}};
+    s.inputs = {{"scan", artifact_type<Scan>()}, {"rig", artifact_type<Rig>()}, {"frame", artifact_type<ModelFrame>()}};
+    s.output_type = artifact_type<ReportFigures>();
+    s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      JsonRef j(o, "config", "/report");
+      const size_t frames = size_t(j["texture_frames"].integer_in(1, 100000));
+      const ModelFrame& frame = in.value<ModelFrame>("frame");
+      // The texture stage's default depth tolerance: 2 voxels.
+      TextureReport report = render_texture_views(in.value<Scan>("scan"), in.value<Rig>("rig"), frame.world_to_model,
+                                                  2 * frame.grid.voxel_size, frames, figure_options(o));
+      ReportFigures figures{{std::move(report.section)}};
+      nlohmann::json counts = figure_counts(figures);
+      counts["frames_measured"] = report.frames_measured;
+      counts["photo_pixels"] = report.error.pixels;
+      counts["color_error_vertex"] = report.error.vertex;
+      if (!in.value<Rig>("rig").texture.empty()) counts["color_error_texture"] = report.error.textured;
+      return StageResult{make_artifact(std::move(figures)), counts};
+    };
+    registry.add(std::move(s));
+  }
+  {
     // The sections in page order, for report.html.
     Stage s;
     s.name = "join_report_figures";
-    s.version = 1;
+    s.version = 2;  // 2: the texture section
     s.inputs = {{"mesh_views", artifact_type<ReportFigures>()},
                 {"removed_voxels", artifact_type<ReportFigures>()},
                 {"node_frames", artifact_type<ReportFigures>()},
-                {"test_poses", artifact_type<ReportFigures>()}};
+                {"test_poses", artifact_type<ReportFigures>()},
+                {"texture_views", artifact_type<ReportFigures>()}};
     s.output_type = artifact_type<ReportFigures>();
     s.run = [](const StageInputs& in, const nlohmann::json&, const std::string&, const StageContext&) {
       ReportFigures all;
-      for (const char* part : {"mesh_views", "removed_voxels", "node_frames", "test_poses"})
+      for (const char* part : {"mesh_views", "removed_voxels", "node_frames", "test_poses", "texture_views"})
         for (const ReportSection& section : in.value<ReportFigures>(part).sections) all.sections.push_back(section);
       return figures_result(std::move(all));
     };

@@ -7,12 +7,16 @@
 //   report_mesh_views      (mesh, skeleton [key: tree])
 //   report_removed_voxels  (mesh, clean, colors, index, segment, frame)
 //   report_test_poses      (rig)
+//   report_texture_views   (scan, rig [textured], frame): photo | texture | vertex colours
+//                          from the scan's cameras, measured (render_texture_views.h);
+//                          counts color_error_texture, color_error_vertex, photo_pixels
 //                          -> ReportFigures of one section each (render_node_frames.h, ...)
-//   join_report_figures    (mesh_views, removed_voxels, node_frames, test_poses)
-//                          -> ReportFigures: the four in page order, for report.html
+//   join_report_figures    (mesh_views, removed_voxels, node_frames, test_poses, texture_views)
+//                          -> ReportFigures: the five in page order, for report.html
 // (The one stage that rendered all four sections at once, report_figures, was run by no
 // shipped pipeline and was removed in issue 26 item 6: a pipeline naming it is refused.)
-//     options section "report": image_size (all but node frames), node_frames.
+//     options section "report": image_size (all but node frames), node_frames,
+//     texture_frames (9: the frames the texture section measures).
 #pragma once
 
 #include <vector>

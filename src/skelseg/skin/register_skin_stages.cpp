@@ -18,6 +18,7 @@
 #include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/skin_weights.h"
 #include "skelseg/skin/weigh_by_bone_radius.h"
+#include "skelseg/texture/register_texture_stages.h"
 
 namespace skelseg {
 
@@ -44,7 +45,7 @@ BoneWeights ArtifactTraits<BoneWeights>::deserialize(const std::string& bytes) {
 }
 
 std::string ArtifactTraits<Rig>::serialize(const Rig& rig) {
-  ByteWriter w("SKRIG001");
+  ByteWriter w("SKRIG002");
   nlohmann::json joints = nlohmann::json::array();
   for (const RigJoint& j : rig.joints)
     joints.push_back({{"name", j.name}, {"parent", j.parent}, {"position", json_of(j.position)}});
@@ -55,11 +56,12 @@ std::string ArtifactTraits<Rig>::serialize(const Rig& rig) {
   w.blob(mesh);
   w.array(rig.skin.joints);
   w.array(rig.skin.weights);
+  w.blob(ArtifactTraits<MeshTexture>::serialize(rig.texture));
   return w.take();
 }
 
 Rig ArtifactTraits<Rig>::deserialize(const std::string& bytes) {
-  ByteReader r(bytes, "SKRIG001", "cache");
+  ByteReader r(bytes, "SKRIG002", "cache");
   nlohmann::json h = r.json();
   Rig rig;
   rig.name = h.at("name").get<std::string>();
@@ -69,6 +71,7 @@ Rig ArtifactTraits<Rig>::deserialize(const std::string& bytes) {
   const size_t n = int_of<size_t>(h.at("vertices"));
   rig.skin.joints = r.array<std::array<uint16_t, kMaxSkinInfluences>>(n);
   rig.skin.weights = r.array<std::array<float, kMaxSkinInfluences>>(n);
+  rig.texture = ArtifactTraits<MeshTexture>::deserialize(r.blob());
   r.finish();
   return rig;
 }
