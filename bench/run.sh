@@ -104,11 +104,11 @@ PY
       done
       ;;
     texture)
-      # The baked texture (issue 24 items 2 and 4) on the 265k-voxel toy's scan, 36 frames of
+      # The baked texture (issue 24 items 2 and 4) on the 265k-voxel toy's scan (girth 1.55), 36 frames of
       # 640x480: the bake_texture stage's time, the report's photo error of the textured and
       # the vertex-coloured mesh, the file sizes. No peer: none of the rigging peers
       # (Blender, Maya's binding, Pinocchio) makes a texture from an RGB-D scan.
-      "$build/skelseg" synth --toy humanoid --seed 7 --cameras 36 --rings 3 --width 640 --height 480 \
+      "$build/skelseg" synth --toy humanoid --seed 7 --girth 1.55 --cameras 36 --rings 3 --width 640 --height 480 \
         --out "$work/tscan" >/dev/null
       "$build/skelseg" --threads 2 run --scan "$work/tscan" --annotations "$work/tscan/annotations.json" \
         --out "$work/tout" 2> "$work/texture.log"

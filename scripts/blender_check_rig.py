@@ -23,9 +23,8 @@
 #      descendants; a vertex with zero weight there stays in place;
 #   6. with "texture": the mesh's UV layer holds exactly the expected UVs (v flipped into
 #      Blender's convention), and its material's Principled BSDF takes Base Color from an
-#      image texture of that size whose top-left texel has the expected colour. A glTF
-#      file splits a vertex per UV on a seam: then several imported vertices may sit at
-#      one expected position (checks 2-5 compare positions, not counts).
+#      image texture of that size whose top-left texel has the expected colour. (A .glb
+#      holds a vertex per UV on a seam: the expectation lists the file's vertices.)
 # Prints one JSON line with the figures; exit code 0 on success, 1 on any failed check
 # (the message on stderr says which), 2 on bad arguments.
 import json
@@ -103,15 +102,14 @@ def check(path, expect):
     expected = [model_to_blender(p) for p in expect["vertices"]]
     rest = world_vertices(obj)
     texture = expect.get("texture")
-    split = texture is not None and ext in (".glb", ".gltf")
-    if len(rest) != len(expected) and not (split and len(rest) > len(expected)):
+    if len(rest) != len(expected):
         raise CheckFailed(f"{len(rest)} vertices imported, expected {len(expected)}")
 
     # 3. Upright at true size: match every vertex by position. Both importers keep the
     # file's vertex order; when they do, vertex i must sit at expected i (this also covers
     # meshes with coincident vertices, e.g. the two sheets of a cut with no gap).
-    in_order = len(rest) == len(expected) and all(
-        (rest[i] - mathutils.Vector(p)).length <= float(expect.get("tolerance_m", 1e-4)) for i, p in enumerate(expected))
+    in_order = all((rest[i] - mathutils.Vector(p)).length <= float(expect.get("tolerance_m", 1e-4))
+                   for i, p in enumerate(expected))
     tree = mathutils.kdtree.KDTree(len(rest))
     for i, p in enumerate(rest):
         tree.insert(p, i)
@@ -130,14 +128,6 @@ def check(path, expect):
         match = list(range(len(expected)))
     elif len(set(match)) != len(match):
         raise CheckFailed("two expected vertices matched one imported vertex")
-    if split:  # every imported vertex is one of the expected ones
-        back = mathutils.kdtree.KDTree(len(expected))
-        for i, p in enumerate(expected):
-            back.insert(p, i)
-        back.balance()
-        for i, p in enumerate(rest):
-            if back.find(p)[2] > tol:
-                raise CheckFailed(f"imported vertex {i} is no expected vertex")
     for axis in range(3):
         lo_have = min(p[axis] for p in rest)
         hi_have = max(p[axis] for p in rest)

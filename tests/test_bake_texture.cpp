@@ -47,7 +47,7 @@ TEST(BakeTexture, TheTextureIsClearlyCloserToThePhotosThanVertexColours) {
   ScratchDir dir("bake_texture_photos");
   const SynthResult s = synth_scan(humanoid(), dir / "scan");
   const testing::SynthPipelineRun run = testing::run_builtin_pipeline(s);
-  const Rig& rig = value_of<Rig>(*run.result.outputs.at("rig"));
+  const Rig& rig = value_of<Rig>(*run.result.outputs.at("skin"));
   ASSERT_FALSE(rig.texture.empty());
   ASSERT_EQ(rig.texture.corner_uv.size(), rig.mesh.triangles.size());
   EXPECT_EQ(rig.texture.width, 2048);
@@ -100,7 +100,7 @@ TEST(BakeTexture, DisabledGivesARigWithItsVertexColoursOnly) {
   const SynthResult s = synth_scan(humanoid(), dir / "scan");
   const nlohmann::json c = config({{"enabled", false}});
   const testing::SynthPipelineRun run = testing::run_builtin_pipeline(s, &c);
-  const Rig& rig = value_of<Rig>(*run.result.outputs.at("rig"));
+  const Rig& rig = value_of<Rig>(*run.result.outputs.at("skin"));
   EXPECT_TRUE(rig.texture.empty());
   EXPECT_TRUE(rig.texture.corner_uv.empty());
   EXPECT_EQ(counts_of(run.result, "texture").at("textured"), 0);

@@ -269,7 +269,8 @@ TEST(ReadGlbRig, ReadsBackWhatWriteGltfWrote) {
     for (int a = 0; a < 3; ++a) EXPECT_NEAR(back.mesh.positions[v][a], rig.mesh.positions[v][a], 0.5 / 32767 + 1e-7);
     EXPECT_EQ(back.mesh.colors[v], rig.mesh.colors[v]);
     for (int k = 0; k < 4; ++k) {
-      EXPECT_NEAR(back.skin.weights[v][k], rig.skin.weights[v][k], 1e-6);
+      // Weights are stored as normalised uint16 summing to 65535 (write_gltf.h).
+      EXPECT_NEAR(back.skin.weights[v][k], rig.skin.weights[v][k], 2.5 / 65535);
       if (rig.skin.weights[v][k] > 0) {
         EXPECT_EQ(back.skin.joints[v][k], rig.skin.joints[v][k]);
       }

@@ -22,6 +22,7 @@
 
 #include "skelseg/fusion/register_fusion_stages.h"
 #include "skelseg/io/write_fbx.h"
+#include "skelseg/io/split_rig_by_uv.h"
 #include "skelseg/io/write_gltf.h"
 #include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/synth/synth_scan.h"
@@ -127,8 +128,9 @@ void check_truth(const RigRun& run, double min_dominant, double min_deep) {
   EXPECT_GE(deep_share, min_deep);
 }
 
-// tinygltf gives back the rig's skin.
-void check_glb_round_trip(const Rig& rig, const fs::path& glb) {
+// tinygltf gives back the rig's skin (a textured rig's as the file splits its vertices).
+void check_glb_round_trip(const Rig& given, const fs::path& glb) {
+  const Rig rig = given.texture.empty() ? given : split_rig_by_uv(given).rig;
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string error, warning;
@@ -147,8 +149,8 @@ void check_glb_round_trip(const Rig& rig, const fs::path& glb) {
     for (size_t i = 0; i < a.count; ++i) std::memcpy(out[i].data(), base + i * stride, sizeof(T) * 4);
     return std::make_pair(out, a.componentType);
   };
-  const auto [weights, wtype] = read("WEIGHTS_0", float{});
-  ASSERT_EQ(wtype, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const auto [weights, wtype] = read("WEIGHTS_0", uint16_t{});
+  ASSERT_EQ(wtype, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);  // normalised
   ASSERT_EQ(weights.size(), rig.skin.weights.size());
   const tinygltf::Accessor& ja = model.accessors[size_t(attributes.at("JOINTS_0"))];
   ASSERT_EQ(ja.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE);  // 18-20 joints
@@ -157,7 +159,7 @@ void check_glb_round_trip(const Rig& rig, const fs::path& glb) {
   const std::vector<int>& skin_joints = model.skins[0].joints;
   for (size_t v = 0; v < weights.size(); ++v)
     for (int k = 0; k < 4; ++k) {
-      ASSERT_NEAR(weights[v][size_t(k)], rig.skin.weights[v][size_t(k)], 1e-6f) << v;
+      ASSERT_NEAR(weights[v][size_t(k)] / 65535.0, rig.skin.weights[v][size_t(k)], 2.5 / 65535) << v;
       if (rig.skin.weights[v][size_t(k)] > 0) {
         ASSERT_EQ(model.nodes[size_t(skin_joints[joints[v][size_t(k)]])].name,
                   rig.joints[rig.skin.joints[v][size_t(k)]].name) << v;

@@ -62,7 +62,7 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
     bone_items += s["name"] == "distance" ? 1 : 0;
   }
   EXPECT_EQ(stages, (std::vector<std::string>{"ground", "skeleton", "frame", "fuse", "clean", "colors", "index", "radii",
-                                              "distance", "segment", "surface", "mesh", "weights", "skin", "texture", "rig",
+                                              "distance", "segment", "surface", "mesh", "weights", "texture", "skin",
                                               "figures_nodes", "figures_mesh", "figures_removed", "figures_poses",
                                               "figures_texture", "figures"}));
   EXPECT_EQ(bone_items, 17u);

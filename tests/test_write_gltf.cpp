@@ -26,7 +26,15 @@ namespace {
 namespace fs = std::filesystem;
 using testing::ScratchDir;
 
+// Decoded accessors, by model and accessor (component() below); a model loaded later may
+// take a freed one's address, so each load starts afresh.
+std::map<std::pair<const tinygltf::Model*, int>, std::pair<int, std::vector<double>>>& decoded_accessors() {
+  static std::map<std::pair<const tinygltf::Model*, int>, std::pair<int, std::vector<double>>> decoded;
+  return decoded;
+}
+
 tinygltf::Model load_glb(const fs::path& path) {
+  decoded_accessors().clear();
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
@@ -39,8 +47,7 @@ tinygltf::Model load_glb(const fs::path& path) {
 // Element `i`, component `c` of an accessor, as a reader decodes it (the project's
 // read_gltf_accessor: strides, normalised integers), each accessor decoded once.
 double component(const tinygltf::Model& model, int accessor_index, size_t i, int c) {
-  static std::map<std::pair<const tinygltf::Model*, int>, std::pair<int, std::vector<double>>> decoded;
-  auto& entry = decoded[{&model, accessor_index}];
+  auto& entry = decoded_accessors()[{&model, accessor_index}];
   if (entry.second.empty()) {
     entry.first = tinygltf::GetNumComponentsInType(uint32_t(model.accessors[size_t(accessor_index)].type));
     entry.second = read_gltf_accessor(model, accessor_index, entry.first, "test.glb", "accessor");
@@ -73,7 +80,8 @@ void expect_same_rig(const Rig& rig, const tinygltf::Model& model) {
   EXPECT_EQ(model.accessors[joint].componentType, joints < 256
                                                       ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE
                                                       : TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
-  EXPECT_EQ(model.accessors[weight].componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  EXPECT_EQ(model.accessors[weight].componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  EXPECT_TRUE(model.accessors[weight].normalized);
 
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
   for (size_t v = 0; v < n; ++v) {
@@ -91,13 +99,14 @@ void expect_same_rig(const Rig& rig, const tinygltf::Model& model) {
     double sum = 0;
     for (int k = 0; k < 4; ++k) {
       const double w = component(model, weight, v, k);
-      ASSERT_NEAR(w, rig.skin.weights[v][k], 1e-6) << "vertex " << v;
+      // Rounded to 1/65535 and the rounding's remainder (at most 2 steps) on the largest.
+      ASSERT_NEAR(w, rig.skin.weights[v][k], 2.5 / 65535) << "vertex " << v;
       // Zero-weight slots name joint 0; others the rig's joint.
       ASSERT_EQ(component(model, joint, v, k), w > 0 ? rig.skin.joints[v][k] : 0) << v;
       sum += w;
     }
-    // The validator's test: the float32 weights sum to 1 within 2e-7 per weight.
-    ASSERT_NEAR(sum, 1.0, 8e-7) << "vertex " << v;
+    // Stored as uint16 summing to exactly 65535: 1 up to the decoding's rounding.
+    ASSERT_NEAR(sum, 1.0, 1e-12) << "vertex " << v;
   }
   // The bounds are the stored values': the int16s (the validator checks them so).
   EXPECT_EQ(model.accessors[position].componentType, TINYGLTF_COMPONENT_TYPE_SHORT);
@@ -260,7 +269,7 @@ TEST(WriteGltf, TexturedRigCarriesItsUvsAndImage) {
         ASSERT_NEAR(component(model, position, g, a), rig.mesh.positions[v][a], 4e-5) << "corner " << t << "," << k;
       for (int a = 0; a < 2; ++a)
         ASSERT_NEAR(component(model, uv, g, a), rig.texture.corner_uv[t][size_t(k)][a], 1.0 / 65535) << t << "," << k;
-      ASSERT_NEAR(component(model, weights, g, 0), rig.skin.weights[v][0], 1e-6);
+      ASSERT_NEAR(component(model, weights, g, 0), rig.skin.weights[v][0], 2.5 / 65535);
     }
   ASSERT_EQ(model.images.size(), 1u);
   EXPECT_EQ(model.images[0].mimeType, "image/png");

@@ -25,6 +25,7 @@
 #include "skelseg/core/rig.h"
 #include "skelseg/io/decode_png.h"
 #include "skelseg/io/encode_png.h"
+#include "skelseg/io/split_rig_by_uv.h"
 #include "testing.h"
 
 namespace skelseg::testing {
@@ -135,8 +136,16 @@ inline Rig textured_cylinder_rig(int segments = 24, int rings = 17) {
   return rig;
 }
 
-// What blender_check_rig.py compares against (model frame).
-inline nlohmann::json blender_expectation(const Rig& rig, const std::string& pose_bone) {
+// What blender_check_rig.py compares against (model frame). For a textured rig's .glb the
+// vertices are those the file holds (split_rig_by_uv.h: one per vertex and UV).
+inline nlohmann::json blender_expectation(const Rig& textured_or_not, const std::string& pose_bone, bool gltf = false) {
+  const bool split = gltf && !textured_or_not.texture.empty();
+  Rig split_rig;
+  if (split) {
+    split_rig = split_rig_by_uv(textured_or_not).rig;
+    split_rig.texture = textured_or_not.texture;
+  }
+  const Rig& rig = split ? split_rig : textured_or_not;
   nlohmann::json bones = nlohmann::json::array();
   for (const RigJoint& joint : rig.joints) {
     bones.push_back({{"name", joint.name},
@@ -207,7 +216,8 @@ inline std::string blender_missing() {
 inline CommandResult run_blender_check(const std::filesystem::path& file, const Rig& rig,
                                        const std::string& pose_bone) {
   const std::filesystem::path expect = file.string() + ".expect.json";
-  write_text(expect, blender_expectation(rig, pose_bone).dump());
+  const std::string ext = file.extension().string();
+  write_text(expect, blender_expectation(rig, pose_bone, ext == ".glb" || ext == ".gltf").dump());
   return run_shell("blender -b --factory-startup --python '" +
                    (repo_dir() / "scripts/blender_check_rig.py").string() + "' -- '" +
                    file.string() + "' '" + expect.string() + "' 2>&1");

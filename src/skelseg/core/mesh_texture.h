@@ -2,7 +2,8 @@
 //
 // corner_uv is parallel to Mesh::triangles (three per triangle, in the triangle's corner
 // order), in glTF's convention: (0, 0) is the image's top-left corner, u right, v down,
-// both in [0, 1]. Corners, not vertices: a vertex on a chart seam has one UV per chart,
+// both in [0, 1], multiples of 1/65535 (the cache and the .glb store them as uint16).
+// Corners, not vertices: a vertex on a chart seam has one UV per chart,
 // and the writers split it (glTF) or index per polygon corner (FBX). png: the atlas as a
 // PNG file's bytes (8-bit RGB, sRGB like the photos it comes from); empty = no texture.
 #pragma once

@@ -9,10 +9,10 @@
 #include <limits>
 #include <ostream>
 #include <streambuf>
-#include <unordered_map>
 
 #include "skelseg/core/error.h"
 #include "skelseg/io/check_rig_for_export.h"
+#include "skelseg/io/split_rig_by_uv.h"
 #include "skelseg/io/write_file_atomically.h"
 
 namespace skelseg {
@@ -95,50 +95,6 @@ void put(unsigned char*& out, T value) {
   out += sizeof value;
 }
 
-// A texture coordinate as glTF's normalised uint16 (KHR_mesh_quantization): 1/65535 of
-// the atlas, 1/32 texel of a 2048 one.
-std::array<uint16_t, 2> quantised_uv(const Eigen::Vector2f& uv) {
-  auto q = [](float x) { return static_cast<uint16_t>(std::lround(std::clamp(x, 0.0f, 1.0f) * 65535.0f)); };
-  return {q(uv.x()), q(uv.y())};
-}
-
-// glTF attributes are per vertex, and a vertex on a texture chart's seam has one UV in
-// each chart: one glTF vertex per (vertex, UV) pair, every other attribute copied.
-struct SplitRig {
-  Rig rig;
-  std::vector<std::array<uint16_t, 2>> uv;  // per split vertex
-};
-
-SplitRig split_by_uv(const Rig& rig) {
-  SplitRig out;
-  out.rig.name = rig.name;
-  out.rig.joints = rig.joints;
-  const Mesh& m = rig.mesh;
-  Mesh& s = out.rig.mesh;
-  std::unordered_map<uint64_t, int32_t> index;
-  index.reserve(m.positions.size() * 5 / 4);
-  s.triangles.resize(m.triangles.size());
-  for (size_t t = 0; t < m.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int32_t v = m.triangles[t][size_t(k)];
-      const auto q = quantised_uv(rig.texture.corner_uv[t][size_t(k)]);
-      const uint64_t key = (uint64_t(uint32_t(v)) << 32) | (uint64_t(q[0]) << 16) | q[1];
-      auto [it, fresh] = index.emplace(key, int32_t(s.positions.size()));
-      s.triangles[t][size_t(k)] = it->second;
-      if (!fresh) continue;
-      s.positions.push_back(m.positions[size_t(v)]);
-      s.normals.push_back(m.normals[size_t(v)]);
-      s.colors.push_back(m.colors[size_t(v)]);
-      s.bone.push_back(m.bone[size_t(v)]);
-      s.solid_voxel.push_back(m.solid_voxel[size_t(v)]);
-      s.part.push_back(m.part[size_t(v)]);
-      out.rig.skin.joints.push_back(rig.skin.joints[size_t(v)]);
-      out.rig.skin.weights.push_back(rig.skin.weights[size_t(v)]);
-      out.uv.push_back(q);
-    }
-  return out;
-}
-
 }  // namespace
 
 std::string glb_bytes(const Rig& textured_or_not, const std::string& source, const std::string& name_override) {
@@ -146,7 +102,7 @@ std::string glb_bytes(const Rig& textured_or_not, const std::string& source, con
   check_rig_for_export(textured_or_not, source);
   const bool textured = !textured_or_not.texture.empty();
   SplitRig split;
-  if (textured) split = split_by_uv(textured_or_not);
+  if (textured) split = split_rig_by_uv(textured_or_not);
   const Rig& rig = textured ? split.rig : textured_or_not;
   const Mesh& mesh = rig.mesh;
   const size_t n = mesh.vertex_count();
@@ -158,7 +114,7 @@ std::string glb_bytes(const Rig& textured_or_not, const std::string& source, con
   model.asset.generator = std::string("skelseg ") + SKELSEG_VERSION;
   // Positions, normals, colours, joints (at most 8 bytes), weights, indices (at most 4
   // bytes each), matrices; each view padded by at most 3 bytes.
-  BufferBuilder buffer(model, n * (12 + 12 + 12 + 8 + 16 + 4) + mesh.triangles.size() * 12 +
+  BufferBuilder buffer(model, n * (12 + 12 + 12 + 8 + 8 + 4) + mesh.triangles.size() * 12 +
                                   joints * 64 + png.size() + 9 * 3);
 
   tinygltf::Primitive primitive;
@@ -247,32 +203,33 @@ std::string glb_bytes(const Rig& textured_or_not, const std::string& source, con
     primitive.attributes["COLOR_0"] =
         buffer.add_accessor(view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC3, n, true);
   }
-  {  // JOINTS_0 and WEIGHTS_0. Weights are renormalised in float32 (the validator sums
-     // them there); a slot whose weight is 0 names joint 0, as the validator wants.
+  {  // JOINTS_0 and WEIGHTS_0. Weights as normalised uint16 (core glTF allows it; 8 bytes a
+     // vertex, not float's 16: a fifth of a textured toy's vertex data), each vertex's four
+     // summing to exactly 65535 (the rounding's remainder goes to the largest slot), so they
+     // sum to 1 as the validator and the skinning want; a slot whose weight is 0 names joint 0.
     const bool bytes = joints < 256;
     auto [joint_view, joint_out] =
         buffer.add_view(n * 4 * (bytes ? 1 : 2), TINYGLTF_TARGET_ARRAY_BUFFER);
-    auto [weight_view, weight_out] = buffer.add_view(n * 16, TINYGLTF_TARGET_ARRAY_BUFFER);
+    auto [weight_view, weight_out] = buffer.add_view(n * 8, TINYGLTF_TARGET_ARRAY_BUFFER);
     for (size_t v = 0; v < n; ++v) {
       const auto& w = rig.skin.weights[v];
-      const float sum = (w[0] + w[1]) + (w[2] + w[3]);
-      std::array<float, 4> u{};
-      for (int k = 0; k < 4; ++k) u[k] = w[k] / sum;
-      // Float rounding may leave the sum an ulp or two off 1: fold the rest into the
-      // largest slot, which absorbs it without changing the others.
-      int largest = 0;
-      for (int k = 1; k < 4; ++k) largest = u[k] > u[largest] ? k : largest;
-      float others = 0;
-      for (int k = 0; k < 4; ++k) others += k == largest ? 0.f : u[k];
-      u[largest] = 1.f - others;
+      const double sum = (double(w[0]) + w[1]) + (double(w[2]) + w[3]);
+      std::array<int32_t, 4> q{};
+      int largest = 0, total = 0;
       for (int k = 0; k < 4; ++k) {
-        const uint16_t joint = u[k] > 0 ? rig.skin.joints[v][k] : 0;
+        q[k] = int32_t(std::lround(double(w[k]) / sum * 65535.0));
+        total += q[k];
+        largest = w[k] > w[largest] ? k : largest;
+      }
+      q[largest] += 65535 - total;
+      for (int k = 0; k < 4; ++k) {
+        const uint16_t joint = q[k] > 0 ? rig.skin.joints[v][k] : 0;
         if (bytes) {
           put(joint_out, static_cast<uint8_t>(joint));
         } else {
           put(joint_out, joint);
         }
-        put(weight_out, u[k] > 0 ? u[k] : 0.f);
+        put(weight_out, static_cast<uint16_t>(q[k]));
       }
     }
     primitive.attributes["JOINTS_0"] =
@@ -281,7 +238,7 @@ std::string glb_bytes(const Rig& textured_or_not, const std::string& source, con
                                   : TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
                             TINYGLTF_TYPE_VEC4, n);
     primitive.attributes["WEIGHTS_0"] =
-        buffer.add_accessor(weight_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n);
+        buffer.add_accessor(weight_view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, n, true);
   }
   {  // Indices.
     const bool shorts = n <= 65536;

@@ -9,8 +9,8 @@
 //     (min/max, normals renormalised in float) and no extension; COLOR_0 (normalised
 //     UNSIGNED_SHORT VEC3, padded to 8 bytes: the 0-255 sRGB colours converted to linear
 //     as glTF requires), JOINTS_0 (UNSIGNED_BYTE VEC4 for < 256
-//     joints, else UNSIGNED_SHORT), WEIGHTS_0 (FLOAT VEC4, renormalised in float32 so
-//     each sums to 1 there; zero-weight slots name joint 0), indices (UNSIGNED_SHORT
+//     joints, else UNSIGNED_SHORT), WEIGHTS_0 (normalised UNSIGNED_SHORT VEC4, each
+//     vertex's four summing to exactly 65535; zero-weight slots name joint 0), indices (UNSIGNED_SHORT
 //     below 65536 vertices, else UNSIGNED_INT); a matte material (metallic 0, rough 1);
 //   - node 0: the mesh node, named after the rig, at the scene root, untransformed;
 //   - nodes 1..J: one per Rig::joints entry, same name, parented as the skeleton,

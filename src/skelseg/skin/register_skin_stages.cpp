@@ -1,6 +1,7 @@
 #include "skelseg/skin/register_skin_stages.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "skelseg/core/byte_buffer.h"
 #include "skelseg/core/error.h"
@@ -22,24 +23,35 @@
 
 namespace skelseg {
 
+// Weights are multiples of 1/65535 in [0, 1] (the stage quantises them): two bytes each
+// here, read back exactly. Half the bytes an edit writes for the largest cache entry.
 std::string ArtifactTraits<BoneWeights>::serialize(const BoneWeights& weights) {
-  ByteWriter w("SKBWGT01");
+  ByteWriter w("SKBWGT02");
   const size_t voxels = weights.weight.empty() ? 0 : weights.weight[0].size();
-  w.reserve(4096 + weights.weight.size() * voxels * sizeof(float));
+  w.reserve(4096 + weights.weight.size() * voxels * sizeof(uint16_t));
   w.json({{"bones", weights.bones}, {"voxels", voxels}, {"cut_threshold", weights.cut_threshold}});
-  for (const auto& b : weights.weight) w.array(b);
+  std::vector<uint16_t> q(voxels);
+  for (const auto& b : weights.weight) {
+    for (size_t i = 0; i < voxels; ++i) q[i] = uint16_t(std::lround(std::clamp(b[i], 0.0f, 1.0f) * 65535.0f));
+    w.array(q);
+  }
   return w.take();
 }
 
 BoneWeights ArtifactTraits<BoneWeights>::deserialize(const std::string& bytes) {
-  ByteReader r(bytes, "SKBWGT01", "cache");
+  ByteReader r(bytes, "SKBWGT02", "cache");
   nlohmann::json h = r.json();
   BoneWeights weights;
   weights.bones = h.at("bones").get<std::vector<std::string>>();
   weights.cut_threshold = int_of<int32_t>(h.at("cut_threshold"));
   const size_t voxels = int_of<size_t>(h.at("voxels"));
   if (voxels > 0)
-    for (size_t b = 0; b < weights.bones.size(); ++b) weights.weight.push_back(r.array<float>(voxels));
+    for (size_t b = 0; b < weights.bones.size(); ++b) {
+      const std::vector<uint16_t> q = r.array<uint16_t>(voxels);
+      std::vector<float> v(voxels);
+      for (size_t i = 0; i < voxels; ++i) v[i] = float(q[i]) / 65535.0f;
+      weights.weight.push_back(std::move(v));
+    }
   r.finish();
   return weights;
 }
@@ -118,7 +130,7 @@ void register_skin_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "bone_weights";
-    s.version = 1;
+    s.version = 2;  // 2: quantised to 1/65535
     s.options_section = "skin";
     s.default_options = {{"method", "harmonic"},
                          {"seed_scale", BoneWeightSeedOptions{}.scale},
@@ -162,6 +174,10 @@ void register_skin_stages(StageRegistry& registry) {
         for (const auto& b : bones) judged.push_back(judged_bone_shape(bone_shape_of(skeleton, b)));
         weigh_by_bone_radius(out.weight, index, judged, radius_falloff);
       }
+      // Multiples of 1/65535 in [0, 1], as the cache stores them (1.5e-5: far below what
+      // the skin's four influences keep), so a cached run gives what a fresh one gives.
+      for (auto& bone : out.weight)
+        for (float& x : bone) x = float(std::lround(std::clamp(x, 0.0f, 1.0f) * 65535.0f)) / 65535.0f;
       int64_t reached = 0;
       for (uint8_t r : harmonic.reached) reached += r;
       const int most = harmonic.iterations.empty() ? 0 : *std::max_element(harmonic.iterations.begin(), harmonic.iterations.end());
@@ -177,7 +193,7 @@ void register_skin_stages(StageRegistry& registry) {
   }
   Stage s;
   s.name = "skin_weights";
-  s.version = 2;  // 2: method harmonic (the bone_weights stage's)
+  s.version = 3;  // 2: method harmonic (the bone_weights stage's); 3: the texture
   s.options_section = "skin";
   s.default_options = {{"method", "harmonic"}, {"falloff", SkinOptions{}.falloff}, {"max_influences", SkinOptions{}.max_influences}};
   s.inputs = {{"mesh", artifact_type<Mesh>()},
@@ -185,7 +201,8 @@ void register_skin_stages(StageRegistry& registry) {
               {"distance", collection_type(artifact_type<BoneField>())},
               {"weights", artifact_type<BoneWeights>()},
               {"skeleton", artifact_type<Skeleton3d>()},
-              {"frame", artifact_type<ModelFrame>()}};
+              {"frame", artifact_type<ModelFrame>()},
+              {"texture", artifact_type<MeshTexture>()}};
   s.output_type = artifact_type<Rig>();
   s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
     JsonRef j(o, "config", "/skin");
@@ -211,6 +228,10 @@ void register_skin_stages(StageRegistry& registry) {
         distance.push_back(&fields.value<BoneField>(skeleton.tree.bone_name(bone)).distance);
       rig.skin = skin_weights(rig.mesh, in.value<SolidIndex>("index"), distance, skeleton.tree, world_to_model, options);
     }
+    rig.texture = in.value<MeshTexture>("texture");
+    if (!rig.texture.empty() && rig.texture.corner_uv.size() != rig.mesh.triangles.size())
+      throw InternalError("skin_weights: the texture's " + std::to_string(rig.texture.corner_uv.size()) +
+                          " triangles are not the mesh's " + std::to_string(rig.mesh.triangles.size()));
     std::vector<int> joint_of_node;
     rig.joints = joints_of(skeleton, world_to_model, joint_of_node);
     for (auto& slots : rig.skin.joints)
@@ -223,7 +244,8 @@ void register_skin_stages(StageRegistry& registry) {
     for (const auto& w : rig.skin.weights) influences += std::count_if(w.begin(), w.end(), [](float x) { return x > 0; });
     nlohmann::json counts = {{"vertices", rig.mesh.positions.size()},
                              {"joints", rig.joints.size()},
-                             {"mean_influences", rig.mesh.positions.empty() ? 0.0 : double(influences) / double(rig.mesh.positions.size())}};
+                             {"mean_influences", rig.mesh.positions.empty() ? 0.0 : double(influences) / double(rig.mesh.positions.size())},
+                             {"textured", rig.texture.empty() ? 0 : 1}};
     return StageResult{make_artifact(std::move(rig)), counts};
   };
   registry.add(std::move(s));

@@ -9,7 +9,8 @@
 //     weighed by each bone's radius (weigh_by_bone_radius.h). Method "geodesic"
 //     (paper 5.3, the baseline): no weights (the skinning reads the distance fields).
 //     Counts: free_voxels, most_iterations, worst_residual.
-//   skin_weights  (mesh, index, distance[bone], weights, skeleton, frame) -> Rig
+//   skin_weights  (mesh, index, distance[bone], weights, skeleton, frame, texture) -> Rig
+//     (carrying the texture, texture/register_texture_stages.h, when one was baked)
 //     options section "skin": method, falloff (geodesic only), max_influences
 //     (skin_weights.h). The rig's joints are the skeleton's nodes in the model frame
 //     (parents before children), its mesh the separated mesh, its skin the weights; its

@@ -288,6 +288,10 @@ BakedTexture bake_texture(const Mesh& mesh, const std::vector<TextureView>& view
         }
     }
   });
+  // UVs as the files and the cache store them: multiples of 1/65535 (1/32 texel at 2048).
+  for (auto& corners : texture.corner_uv)
+    for (Eigen::Vector2f& c : corners)
+      for (int a = 0; a < 2; ++a) c[a] = float(std::lround(std::clamp(c[a], 0.0f, 1.0f) * 65535.0f)) / 65535.0f;
   out.atlas_fill = double(cv::countNonZero(covered)) / (double(options.size) * options.size);
   dilate(atlas, covered, pad + 1);
   cv::Mat bgr;

@@ -8,32 +8,43 @@
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/core/log.h"
-#include "skelseg/core/rig.h"
 #include "skelseg/io/artifact_types.h"
 #include "skelseg/mesh/register_mesh_stages.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
-#include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/texture/bake_texture.h"
 #include "skelseg/texture/load_texture_views.h"
 
 namespace skelseg {
 
 std::string ArtifactTraits<MeshTexture>::serialize(const MeshTexture& texture) {
-  ByteWriter w("SKTEX001");
+  ByteWriter w("SKTEX002");
   w.reserve(4096 + texture.corner_uv.size() * sizeof(texture.corner_uv[0]) + texture.png.size());
   w.json({{"width", texture.width}, {"height", texture.height}, {"triangles", texture.corner_uv.size()}});
-  w.array(texture.corner_uv);
+  // Corner UVs are multiples of 1/65535 (bake_texture quantises them, as the .glb stores
+  // them): two bytes each here, read back exactly.
+  std::vector<uint16_t> uv;
+  uv.reserve(texture.corner_uv.size() * 6);
+  for (const auto& corners : texture.corner_uv)
+    for (const Eigen::Vector2f& c : corners)
+      for (int a = 0; a < 2; ++a) uv.push_back(uint16_t(std::lround(std::clamp(c[a], 0.0f, 1.0f) * 65535.0f)));
+  w.array(uv);
   w.blob(texture.png);
   return w.take();
 }
 
 MeshTexture ArtifactTraits<MeshTexture>::deserialize(const std::string& bytes) {
-  ByteReader r(bytes, "SKTEX001", "cache");
+  ByteReader r(bytes, "SKTEX002", "cache");
   nlohmann::json h = r.json();
   MeshTexture texture;
   texture.width = int_of<int>(h.at("width"));
   texture.height = int_of<int>(h.at("height"));
-  texture.corner_uv = r.array<std::array<Eigen::Vector2f, 3>>(int_of<size_t>(h.at("triangles")));
+  const size_t triangles = int_of<size_t>(h.at("triangles"));
+  const std::vector<uint16_t> uv = r.array<uint16_t>(triangles * 6);
+  texture.corner_uv.resize(triangles);
+  for (size_t t = 0; t < triangles; ++t)
+    for (int k = 0; k < 3; ++k)
+      texture.corner_uv[t][size_t(k)] = Eigen::Vector2f(float(uv[6 * t + 2 * size_t(k)]) / 65535.0f,
+                                                       float(uv[6 * t + 2 * size_t(k) + 1]) / 65535.0f);
   texture.png = r.blob();
   r.finish();
   return texture;
@@ -42,7 +53,8 @@ MeshTexture ArtifactTraits<MeshTexture>::deserialize(const std::string& bytes) {
 
 void register_texture_stages(StageRegistry& registry) {
   registry.add_type<MeshTexture>();
-  {
+  {  // (A texture_rig stage joined rig and texture until the skin stage took the texture:
+     // its cache entry copied the whole rig on every edit.)
     Stage s;
     s.name = "bake_texture";
     s.version = 1;
@@ -105,21 +117,6 @@ void register_texture_stages(StageRegistry& registry) {
     };
     registry.add(std::move(s));
   }
-  Stage s;
-  s.name = "texture_rig";
-  s.version = 1;
-  s.inputs = {{"rig", artifact_type<Rig>()}, {"texture", artifact_type<MeshTexture>()}};
-  s.output_type = artifact_type<Rig>();
-  s.run = [](const StageInputs& in, const nlohmann::json&, const std::string&, const StageContext&) {
-    Rig rig = in.value<Rig>("rig");
-    const MeshTexture& texture = in.value<MeshTexture>("texture");
-    if (!texture.empty() && texture.corner_uv.size() != rig.mesh.triangles.size())
-      throw InternalError("texture_rig: the texture's " + std::to_string(texture.corner_uv.size()) +
-                          " triangles are not the rig's " + std::to_string(rig.mesh.triangles.size()));
-    rig.texture = texture;
-    return StageResult{make_artifact(std::move(rig)), nlohmann::json{{"textured", texture.empty() ? 0 : 1}}};
-  };
-  registry.add(std::move(s));
 }
 
 }  // namespace skelseg

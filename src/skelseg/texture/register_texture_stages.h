@@ -8,7 +8,7 @@
 //     depth_tolerance_voxels (2), level_seams (true). Counts: charts, photo/fused triangles, frames used,
 //     texels_per_pixel, atlas_fill, seam_median_before/after, png_bytes; textured 1, or 0 when
 //     there is no texture (the reason is logged as event texture_skipped).
-//   texture_rig   (rig, texture) -> Rig: the skinned rig carrying the texture, for export.
+// The skin stage (register_skin_stages.h) takes the texture into the Rig it exports.
 #pragma once
 
 #include "skelseg/core/mesh_texture.h"
