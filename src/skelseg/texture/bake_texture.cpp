@@ -43,9 +43,9 @@ void put(cv::Mat& atlas, int x, int y, const Eigen::Vector3f& rgb) {
 }
 
 // Fills uncovered texels next to covered ones with their covered neighbours' mean, `passes`
-// rings outwards.
-void dilate(cv::Mat& atlas, cv::Mat& covered, int passes) {
-  const int W = atlas.cols, H = atlas.rows;
+// rings outwards, in the atlas's first `rows` rows.
+void dilate(cv::Mat& atlas, cv::Mat& covered, int passes, int rows) {
+  const int W = atlas.cols, H = std::min(atlas.rows, rows);
   for (int pass = 0; pass < passes; ++pass) {
     cv::Mat next = covered.clone();
     tbb::parallel_for(0, H, [&](int y) {
@@ -293,7 +293,9 @@ BakedTexture bake_texture(const Mesh& mesh, const std::vector<TextureView>& view
     for (Eigen::Vector2f& c : corners)
       for (int a = 0; a < 2; ++a) c[a] = float(std::lround(std::clamp(c[a], 0.0f, 1.0f) * 65535.0f)) / 65535.0f;
   out.atlas_fill = double(cv::countNonZero(covered)) / (double(options.size) * options.size);
-  dilate(atlas, covered, pad + 1);
+  int used_rows = 0;  // the shelves fill the atlas from the top: nothing to fill below them
+  for (const Chart& c : charts) used_rows = std::max(used_rows, c.corner.y() + c.size.y());
+  dilate(atlas, covered, pad + 1, used_rows + pad + 2);
   cv::Mat bgr;
   cv::cvtColor(atlas, bgr, cv::COLOR_RGB2BGR);
   texture.png = encode_png(bgr);

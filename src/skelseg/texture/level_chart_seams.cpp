@@ -32,11 +32,35 @@ std::vector<Eigen::Vector3f> level_chart_seams(const std::vector<Eigen::Vector3f
   };
   for (const auto& s : seams) check(s);
   for (const auto& e : edges) check(e);
-  // Iteratively reweighted least squares: a seam whose two sides still disagree by far
-  // more than robust_scale after a solve (an occlusion edge, a stripe a pixel off) weighs
-  // less in the next (Cauchy weights), while a chart's consistent exposure step holds.
+  // Iteratively reweighted least squares: a seam whose two sides disagree by far more than
+  // the others (an occlusion edge, a stripe a pixel off) drops out, while a chart's
+  // consistent exposure step holds. (Cauchy weights, which never reach 0, and a plain
+  // first solve let the many outliers of a clean scan shift whole charts: the fox's photo
+  // error went from 1.36 unlevelled to 2.51, and 2.19.)
   std::vector<double> seam_weight(seams.size(), 1.0);
   const int rounds = options.robust_scale > 0 ? std::max(1, options.robust_iterations) : 1;
+  // The matrix's pattern is the same every round (weights shrink, never to 0): the fill-in
+  // reducing ordering is computed once.
+  // Tukey's biweight of each seam's residual under the current offsets: a seam whose
+  // residual exceeds c counts for nothing; c from the residuals' median absolute deviation
+  // (4.685 x 1.4826 MAD, the usual constants), at least robust_scale.
+  auto reweigh = [&] {
+    std::vector<double> residual(seams.size());
+    for (size_t k = 0; k < seams.size(); ++k) {
+      const auto [i, j] = seams[k];
+      residual[k] = (sample[size_t(i)] + offset[size_t(i)] - sample[size_t(j)] - offset[size_t(j)]).norm();
+    }
+    std::vector<double> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+    const double c = std::max(options.robust_scale, 4.685 * 1.4826 * sorted[sorted.size() / 2]);
+    for (size_t k = 0; k < seams.size(); ++k) {
+      const double x = residual[k] / c;
+      seam_weight[k] = x < 1 ? (1 - x * x) * (1 - x * x) : 0.0;
+    }
+  };
+  // The first weights from the samples as they are (offsets 0, or the fixed ones).
+  if (options.robust_scale > 0) reweigh();
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   for (int round = 0; round < rounds; ++round) {
     // Each term is w |g_i - g_j - d|^2; normal equations A g = b over the free nodes.
     std::vector<Eigen::Triplet<double>> entries;
@@ -67,18 +91,15 @@ std::vector<Eigen::Vector3f> level_chart_seams(const std::vector<Eigen::Vector3f
     for (const auto& e : edges) add_term(e.first, e.second, options.smoothness, Eigen::Vector3d::Zero());
     Eigen::SparseMatrix<double> A(m, m);
     A.setFromTriplets(entries.begin(), entries.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+    // The pattern is kept when a weight reaches 0 (the entry stays, valued 0).
+    if (round == 0) solver.analyzePattern(A);
+    solver.factorize(A);
     // A is positive definite (anchor > 0): a failure is the allocator's.
     if (solver.info() != Eigen::Success) throw InternalError("level_chart_seams: the factorisation failed");
     const Eigen::MatrixXd g = solver.solve(b);
     for (int64_t i = 0; i < n; ++i)
       if (unknown[size_t(i)] >= 0) offset[size_t(i)] = g.row(unknown[size_t(i)]).transpose().cast<float>();
-    for (size_t k = 0; k < seams.size(); ++k) {
-      const auto [i, j] = seams[k];
-      const double r = (sample[size_t(i)] + offset[size_t(i)] - sample[size_t(j)] - offset[size_t(j)]).norm();
-      const double x = r / options.robust_scale;
-      seam_weight[k] = 1.0 / (1.0 + x * x);
-    }
+    if (options.robust_scale > 0) reweigh();
   }
   return offset;
 }

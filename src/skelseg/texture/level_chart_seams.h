@@ -10,10 +10,13 @@
 //        + anchor * sum_nodes |g_i|^2,
 //      (the anchor makes it unique: a chart with no seam keeps offset 0), solved exactly
 //      (sparse Cholesky, Eigen's SimplicialLDLT; the three channels share the matrix),
-//      robustly: robust_iterations solves, each seam term weighted 1 / (1 + (r / s)^2) by
-//      its residual r in the solve before (s = robust_scale; 0: one plain solve). A seam
-//      vertex seen across an occlusion edge, or on a stripe's edge a pixel off in one
-//      photo, differs by 100 or more; a chart's exposure step is shared by all its seams.
+//      robustly: robust_iterations solves, each weighting every seam term by Tukey's
+//      biweight of its residual r (for the first solve: its gap as given; then after the
+//      solve before), (1 - (r/c)^2)^2
+//      below c and 0 above, c = max(robust_scale, 4.685 x 1.4826 x the residuals' median
+//      absolute deviation) (robust_scale 0: one plain solve). A seam vertex seen across an
+//      occlusion edge, or on a stripe's edge a pixel off in one photo, differs by 100 or
+//      more; a chart's exposure step is shared by all its seams, so it sets the spread.
 //      fixed (optional, parallel to sample): nodes whose offset is given (in `offset`,
 //      same size) and stays; the terms that join a free node to a fixed one pull only
 //      the free one (the texture's fused-colour charts follow the photos, not the reverse).
