@@ -4,6 +4,7 @@
 // seams; a run without a texture keeps the vertex colours.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "skelseg/skin/register_skin_stages.h"
 #include "skelseg/texture/load_texture_views.h"
 #include "skelseg/texture/photo_color_error.h"
+#include "support/rig_cases.h"
 #include "support/synth_pipeline.h"
 #include "support/testing.h"
 
@@ -68,6 +70,29 @@ TEST(BakeTexture, TheTextureIsClearlyCloserToThePhotosThanVertexColours) {
   // The report measures the same way on its nine frames.
   const nlohmann::json& report = counts_of(run.result, "figures_texture");
   EXPECT_LT(report.at("color_error_texture").get<double>(), 0.7 * report.at("color_error_vertex").get<double>());
+}
+
+// An artist's character with its own texture (the Fox of ../shared/external/models, its
+// first contact-pose case): the photos' flat-shaded facets are kept, not blurred.
+TEST(BakeTexture, AnArtistsTexturedCharacterIsClearlyCloserToItsPhotos) {
+  ScratchDir dir("bake_texture_fox");
+  const auto cases = testing::rig_cases();
+  const auto fox = std::find_if(cases.begin(), cases.end(), [](const testing::RigCase& c) {
+    return c.options.model_file.find("Fox.glb") != std::string::npos;
+  });
+  ASSERT_NE(fox, cases.end());
+  const SynthResult s = synth_scan(fox->options, dir / "scan");
+  const testing::SynthPipelineRun run = testing::run_builtin_pipeline(s);
+  const Rig& rig = value_of<Rig>(*run.result.outputs.at("skin"));
+  ASSERT_FALSE(rig.texture.empty());
+  const ModelFrame& frame = value_of<ModelFrame>(*run.result.outputs.at("frame"));
+  const auto views = load_texture_views(run.scan, frame.world_to_model, 1000);
+  const PhotoColorError error = photo_color_error(rig.mesh, rig.texture, views, 2 * frame.grid.voxel_size);
+  EXPECT_GT(error.pixels, 20000u);
+  EXPECT_LT(error.textured, 0.7 * error.vertex) << fox->name << ": texture " << error.textured << ", vertex colours "
+                                                << error.vertex;
+  std::cout << fox->name << ": photo error per channel " << error.textured << " textured, " << error.vertex
+            << " vertex colours, over " << error.pixels << " pixels of " << views.size() << " frames\n";
 }
 
 // Every other frame a third darker, as an auto-exposing camera gives: the chart seams are

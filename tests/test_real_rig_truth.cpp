@@ -15,6 +15,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -33,6 +34,7 @@
 #include "skelseg/synth/score_rig_against_truth.h"
 #include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
+#include "support/export_test_rig.h"
 #include "support/rig_cases.h"
 #include "support/synth_pipeline.h"
 #include "support/testing.h"
@@ -282,6 +284,59 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 struct BudgetScores {
   double dominant = 0, gross = 0, l1 = 0, coverage = 1;
 };
+
+// Issue 24 item 1: an artist who re-weights skelseg's mesh in Blender (Automatic Weights,
+// scaled up as its users do) gets weights. On both CesiumMan cases it failed ("failed to
+// find solution") while a slit's tip left vertices at one position joined by zero-area
+// triangles; now no two vertices of the mesh share a position.
+TEST(RealRigTruth, BlenderAutomaticWeightsWeighsTheExportedMesh) {
+  if (const std::string why = skelseg::testing::blender_missing(); !why.empty()) GTEST_SKIP() << why;
+  for (const RigCase& c : skelseg::testing::rig_cases()) {
+    // CesiumMan's two poses (the tilted copy of the first adds time, not a case).
+    if (c.name.rfind("cesium_", 0) != 0 || c.name.find("tilt") != std::string::npos) continue;
+    ScratchDir dir("rig-blender-heat-" + c.name);
+    const SynthResult s = synth_scan(c.options, dir / "scan");
+    const auto pipeline = skelseg::testing::run_builtin_pipeline(s);
+    const Rig& rig = value_of<Rig>(*pipeline.result.outputs.at("skin"));
+    std::map<std::array<float, 3>, int> at;
+    for (const Eigen::Vector3f& p : rig.mesh.positions) ++at[{p.x(), p.y(), p.z()}];
+    int shared = 0;
+    for (const auto& [p, n] : at) shared += n > 1 ? n : 0;
+    EXPECT_EQ(shared, 0) << c.name << ": vertices at a position another vertex holds";
+    // The mesh as a PLY and the skeleton as bench/blender_bone_heat.py reads them.
+    const fs::path ply = dir / "mesh.ply", skeleton = dir / "skeleton.json", out = dir / "weights.json";
+    {
+      std::string bytes = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(rig.mesh.positions.size()) +
+                          "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                          std::to_string(rig.mesh.triangles.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+      for (const Eigen::Vector3f& p : rig.mesh.positions) bytes.append(reinterpret_cast<const char*>(p.data()), 12);
+      for (const auto& t : rig.mesh.triangles) {
+        bytes.push_back(char(3));
+        bytes.append(reinterpret_cast<const char*>(t.data()), 12);
+      }
+      skelseg::testing::write_text(ply, bytes);
+    }
+    nlohmann::json nodes = nlohmann::json::array();
+    for (const RigJoint& j : rig.joints)
+      nodes.push_back({{"name", j.name},
+                       {"parent", j.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(rig.joints[size_t(j.parent)].name)},
+                       {"position", {j.position.x(), j.position.y(), j.position.z()}}});
+    skelseg::testing::write_text(skeleton, nlohmann::json{{"nodes", nodes}}.dump());
+    const auto r = skelseg::testing::run_shell("blender -b --factory-startup --python '" +
+                                               (skelseg::testing::repo_dir() / "bench/blender_bone_heat.py").string() +
+                                               "' -- --mesh '" + ply.string() + "' --skeleton '" + skeleton.string() +
+                                               "' --out '" + out.string() + "' --scale 100 2>&1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json weights = nlohmann::json::parse(skelseg::testing::read_text(out));
+    EXPECT_FALSE(weights.at("failed_bones_warning").get<bool>()) << c.name << ": Blender failed to find a solution";
+    const double unweighted = weights.at("unweighted_vertices").get<double>() / double(rig.mesh.positions.size());
+    // A part whose bone only the body's surface hides from it stays unweighted (Blender
+    // says nothing): one hand of cesium_arms_on_belly, 1.8% of the vertices.
+    EXPECT_LT(unweighted, 0.05) << c.name;
+    std::printf("%s: Blender's Automatic Weights x100: %s, %.1f%% of %zu vertices unweighted\n", c.name.c_str(),
+                weights["failed_bones_warning"].get<bool>() ? "failed" : "weights", 100 * unweighted, rig.mesh.positions.size());
+  }
+}
 
 TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   double sum_dominant = 0, sum_gross = 0, sum_l1 = 0;

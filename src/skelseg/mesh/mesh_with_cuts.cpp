@@ -49,6 +49,7 @@ int edge_of(int a, int b) {
 struct VertexRecord {
   uint64_t key;
   Eigen::Vector3d voxel_position;  // continuous voxel coordinates (centres at integers)
+  Eigen::Vector3d element_centre;  // the centre of its edge, face or tetrahedron (same coordinates)
   int32_t bone;
   int32_t solid_voxel;  // the solid id of the voxel the bone comes from
 };
@@ -248,6 +249,8 @@ class Mesher {
     VertexRecord r;
     r.key = key;
     int source;
+    r.element_centre = Eigen::Vector3d::Zero();
+    for (int x = 0; x < n; ++x) r.element_centre += t.voxel[corners[x]].cast<double>() / n;
     if (p < kPointF) {
       r.voxel_position = edge_point(t, corners[0], corners[1], f);
       source = t.mat[corners[0]] == f ? corners[0] : corners[1];
@@ -572,6 +575,34 @@ Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std
     global[size_t(keyed[i].second >> 32)][size_t(keyed[i].second & 0xffffffff)] = int32_t(records.size() - 1);
   }
 
+  // Junction points of one side are means of that side's edge points, and where a cut
+  // ends inside a part (a slit's tip) the faces and the tetrahedron around one cut edge
+  // take the same edge points: several vertices at one position, joined by zero-area
+  // triangles (Blender's Automatic Weights fails on them: "failed to find solution").
+  // Each such vertex moves 2% of the way to its own face's or tetrahedron's centre,
+  // which differ, so the twins part (a few um) and the topology stays.
+  std::vector<Eigen::Vector3d> position(records.size());
+  for (size_t v = 0; v < records.size(); ++v) position[v] = records[v]->voxel_position;
+  {
+    std::vector<uint32_t> order(records.size());
+    for (uint32_t v = 0; v < order.size(); ++v) order[v] = v;
+    auto less = [&](uint32_t a, uint32_t b) {
+      const Eigen::Vector3d &pa = position[a], &pb = position[b];
+      return pa.x() != pb.x() ? pa.x() < pb.x() : pa.y() != pb.y() ? pa.y() < pb.y() : pa.z() != pb.z() ? pa.z() < pb.z() : a < b;
+    };
+    tbb::parallel_sort(order.begin(), order.end(), less);
+    for (size_t i = 0; i < order.size();) {
+      size_t j = i + 1;
+      while (j < order.size() && position[order[j]] == position[order[i]]) ++j;
+      if (j - i > 1)
+        for (size_t k = i; k < j; ++k) {
+          const VertexRecord& r = *records[order[k]];
+          position[order[k]] = r.voxel_position + 0.02 * (r.element_centre - r.voxel_position);
+        }
+      i = j;
+    }
+  }
+
   Mesh mesh;
   const size_t n = records.size();
   mesh.positions.resize(n);
@@ -581,7 +612,7 @@ Mesh mesh_with_cuts(const CleanVolume& clean, const SolidIndex& index, const std
       world_to_model * grid.grid_to_world * Eigen::Scaling(grid.voxel_size) * Eigen::Translation3d(0.5, 0.5, 0.5);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
     const VertexRecord& r = *records[v];
-    mesh.positions[v] = (voxel_to_model * r.voxel_position).cast<float>();
+    mesh.positions[v] = (voxel_to_model * position[v]).cast<float>();
     mesh.bone[v] = r.bone;
     mesh.solid_voxel[v] = r.solid_voxel;
   });

@@ -23,7 +23,11 @@
 // region. A vertex on an edge, face or tetrahedron is shared by every cell around it, one
 // copy per group of its materials that no cut separates, so a cut that ends inside the
 // solid closes into a slit whose two sheets meet along its tip. Each edge of the result
-// is shared by exactly two triangles of opposite winding.
+// is shared by exactly two triangles of opposite winding. At a slit's tip several face
+// and tetrahedron vertices of one side can land on one point (each the mean of the same
+// edge vertices): those move 2% of the way towards their own face's or tetrahedron's
+// centre, so no two vertices share a position and no triangle has zero area from it
+// (Blender's Automatic Weights fails on such triangles; welding by position merges them).
 // The vertex's bone is that of the nearest solid corner of its own group. A cut wholly
 // inside the solid closes into a crack enclosing no material; such parts are dropped, and
 // so are specks smaller than min_part_voxels.
