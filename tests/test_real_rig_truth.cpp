@@ -296,7 +296,11 @@ TEST(RealRigTruth, BlenderAutomaticWeightsWeighsTheExportedMesh) {
     if (c.name.rfind("cesium_", 0) != 0 || c.name.find("tilt") != std::string::npos) continue;
     ScratchDir dir("rig-blender-heat-" + c.name);
     const SynthResult s = synth_scan(c.options, dir / "scan");
-    const auto pipeline = skelseg::testing::run_builtin_pipeline(s);
+    // The mesh is what is judged: no texture (it does not change the mesh), for time.
+    const nlohmann::json config = {{"format", "skelseg-config/1"},
+                                   {"texture", {{"enabled", false}}},
+                                   {"report", {{"texture_frames", 1}}}};
+    const auto pipeline = skelseg::testing::run_builtin_pipeline(s, &config);
     const Rig& rig = value_of<Rig>(*pipeline.result.outputs.at("skin"));
     std::map<std::array<float, 3>, int> at;
     for (const Eigen::Vector3f& p : rig.mesh.positions) ++at[{p.x(), p.y(), p.z()}];
@@ -344,11 +348,19 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   int cases = 0;
   // The floors are taken at full density (mesh.target_triangles 0), as every figure before
   // the budget was, and as Blender's peer sees the fused surface.
+  // Neither run bakes a texture nor renders the report's texture section from more than
+  // one frame: the scores do not read them, and under ASan they took the test past
+  // CTest's 600 s.
+  const nlohmann::json no_texture = {{"texture", {{"enabled", false}}}, {"report", {{"texture_frames", 1}}}};
   nlohmann::json full_config = {{"format", "skelseg-config/1"}, {"mesh", {{"target_triangles", 0}}}};
   if (const char* env = std::getenv("SKELSEG_TEST_CONFIG")) {
     full_config = nlohmann::json::parse(env);
     full_config["mesh"]["target_triangles"] = 0;
   }
+  full_config.merge_patch(no_texture);
+  nlohmann::json budget_config = {{"format", "skelseg-config/1"}};
+  if (const char* env = std::getenv("SKELSEG_TEST_CONFIG")) budget_config = nlohmann::json::parse(env);
+  budget_config.merge_patch(no_texture);
   std::printf("%-28s %8s %9s %7s %7s %10s %8s %8s\n", "case", "vertices", "dominant", "gross", "L1", "cross-tri", "closed",
               "coverage");
   for (const RigCase& c : skelseg::testing::rig_cases()) {
@@ -388,7 +400,7 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
     };
     const RigScores r = score(rig);
     {  // the default triangle budget
-      const skelseg::testing::SynthPipelineRun budgeted = skelseg::testing::run_builtin_pipeline(s);
+      const skelseg::testing::SynthPipelineRun budgeted = skelseg::testing::run_builtin_pipeline(s, &budget_config);
       const RigScores b = score(value_of<Rig>(*budgeted.result.outputs.at("skin")));
       budget.dominant += b.dominant_accuracy, budget.gross += b.gross_errors, budget.l1 += b.weight_l1;
       budget.coverage = std::min(budget.coverage, b.coverage);
