@@ -2,7 +2,9 @@
 // over the paper's 0.25 m cube, model frame) at a given resolution, seeded from the
 // true nodes and radii. Prints one JSON line: solid voxels, one bone's FMM throughput on
 // one thread (reached voxels / s, best of `repeats`), all bones' fields with `threads`
-// threads, assignment and cut times, the fields' memory and the process peak RSS.
+// threads, the least-cost assignment's time, the default labelling's (graph cut:
+// costs, cores, depth and expansion moves) and the cut faces', the fields' memory and the process
+// peak RSS. segment_ms = seeds + fields + graph cut + cut faces.
 // With an output folder it also writes solid.u8 (dense mask, x fastest), seeds.u8 (the
 // timed bone's seeds, dense) and fmm.f32 (its distance, dense, +inf outside) for
 // bench/skfmm_peer.py.
@@ -22,12 +24,15 @@
 #include <limits>
 #include <string>
 
+#include "skelseg/distance/bone_core_seeds.h"
 #include "skelseg/distance/bone_distances.h"
 #include "skelseg/distance/bone_seeds.h"
+#include "skelseg/distance/solid_depth.h"
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/segment/cut_edges.h"
-#include "skelseg/segment/move_cuts_to_necks.h"
+#include "skelseg/segment/label_bones_by_graph_cut.h"
+#include "skelseg/segment/relative_bone_costs.h"
 #include "skelseg/synth/toy_model.h"
 
 namespace {
@@ -104,9 +109,12 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &before);  // peak so far: grid, index, one field and its scratch
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   double best_all = std::numeric_limits<double>::infinity(), best_assign = best_all,
-         best_cut = best_all, best_neck = best_all;
-  int64_t cut_pairs = 0, neck_moved = 0;
+         best_cut = best_all, best_graph_cut = best_all;
+  int64_t cut_pairs = 0, free_voxels = 0;
   const auto graph = bone_graph_distances(model.tree);
+  std::vector<int> children(size_t(model.tree.size()), 0);
+  for (int p : model.tree.parent)
+    if (p >= 0) ++children[size_t(p)];
   for (int r = 0; r < repeats; ++r) {
     t0 = std::chrono::steady_clock::now();
     const auto fields = bone_distances(index, seeds);
@@ -114,9 +122,15 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     BoneAssignment a = assign_bones(fields, &index, &shapes);
     best_assign = std::min(best_assign, seconds_since(t0));
-    t0 = std::chrono::steady_clock::now();
-    neck_moved = move_cuts_to_necks(index, a.bone, graph, CutEdgesOptions{}.threshold).changed;
-    best_neck = std::min(best_neck, seconds_since(t0));
+    t0 = std::chrono::steady_clock::now();  // the default labelling: costs, cores, depth, cuts
+    std::vector<std::vector<int32_t>> cores;
+    for (size_t b = 0; b < bones.size(); ++b)
+      cores.push_back(bone_core_seeds(index, shapes[b], children[size_t(bones[b].second)] == 0).voxels);
+    GraphCutLabels labels = label_bones_by_graph_cut(index, relative_bone_costs(fields, index, shapes, kDefaultRelativeSofteningM),
+                                                      model.tree, CutEdgesOptions{}.threshold, cores, solid_depth(index));
+    free_voxels = labels.free_voxels;
+    a.bone = std::move(labels.bone);
+    best_graph_cut = std::min(best_graph_cut, seconds_since(t0));
     t0 = std::chrono::steady_clock::now();
     cut_pairs = cut_edges(index, a.bone, graph).cut_pairs;
     best_cut = std::min(best_cut, seconds_since(t0));
@@ -137,13 +151,13 @@ int main(int argc, char** argv) {
       "{\"tool\": \"skelseg\", \"resolution\": %d, \"girth\": %.3g, \"voxel_size\": %.9g, \"solid_voxels\": %d, "
       "\"bones\": %zu, \"index_ms\": %.2f, \"seeds_ms\": %.2f, \"one_bone_ms_1thread\": %.2f, "
       "\"one_bone_reached\": %lld, \"voxels_per_s_1thread\": %.4g, \"threads\": %d, "
-      "\"all_fields_ms\": %.2f, \"assign_ms\": %.2f, \"neck_ms\": %.2f, \"neck_moved\": %lld, \"cut_ms\": %.2f, \"cut_pairs\": %lld, "
+      "\"all_fields_ms\": %.2f, \"assign_ms\": %.2f, \"graph_cut_ms\": %.2f, \"graph_cut_free_voxels\": %lld, \"cut_ms\": %.2f, \"cut_pairs\": %lld, "
       "\"segment_ms\": %.2f, \"fields_mb\": %.2f, \"peak_rss_before_fields_mb\": %.1f, "
       "\"peak_rss_mb\": %.1f}\n",
       res, girth, grid.voxel_size, index.size(), bones.size(), index_s * 1e3, seeds_s * 1e3,
       best_one * 1e3, (long long)reached, reached / best_one, threads, best_all * 1e3,
-      best_assign * 1e3, best_neck * 1e3, (long long)neck_moved, best_cut * 1e3, (long long)cut_pairs,
-      (seeds_s + best_all + best_assign + best_neck + best_cut) * 1e3,
+      best_assign * 1e3, best_graph_cut * 1e3, (long long)free_voxels, best_cut * 1e3, (long long)cut_pairs,
+      (seeds_s + best_all + best_graph_cut + best_cut) * 1e3,
       double(index.size()) * bones.size() * sizeof(float) / 1048576.0, before.ru_maxrss / 1024.0,
       usage.ru_maxrss / 1024.0);
   return 0;

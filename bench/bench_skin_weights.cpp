@@ -32,7 +32,7 @@
 #include "skelseg/segment/cut_edges.h"
 #include "skelseg/skin/named_poses.h"
 #include "skelseg/skin/pose_rig.h"
-#include "skelseg/skin/bone_weight_seeds.h"
+#include "skelseg/distance/bone_core_seeds.h"
 #include "skelseg/skin/depth_conductance.h"
 #include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/skin_weights.h"
@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   const double cores_ms = best_ms(repeats, [&] {
     cores.clear();
     for (size_t b = 0; b < bones.size(); ++b)
-      cores.push_back(bone_weight_seeds(index, shapes[b], children[size_t(bones[b].second)] == 0).voxels);
+      cores.push_back(bone_core_seeds(index, shapes[b], children[size_t(bones[b].second)] == 0).voxels);
   });
   std::vector<float> conductance;
   const double conductance_ms = best_ms(repeats, [&] { conductance = depth_conductance(index, kDefaultDepthExponent); });

@@ -73,7 +73,7 @@ print(f"fast marching {m['resolution']}^3, girth {m['girth']}, {m['solid_voxels'
       f"{m['voxels_per_s_1thread'] / 1e6:.2f} M voxels/s per core, scikit-fmm {p['voxels_per_s'] / 1e6:.2f}: "
       f"{m['voxels_per_s_1thread'] / p['voxels_per_s']:.1f}x; seeds {m['seeds_ms']:.0f} ms, all {m['bones']} "
       f"fields {m['all_fields_ms']:.0f} ms ({m['threads']} threads), assignment {m['assign_ms']:.1f} ms, "
-      f"cuts to necks {m['neck_ms']:.1f} ms ({m['neck_moved']} voxels moved), "
+      f"graph cut {m['graph_cut_ms']:.1f} ms ({m['graph_cut_free_voxels']} free voxels), "
       f"cuts {m['cut_ms']:.1f} ms, total {m['segment_ms']:.0f} ms; fields {m['fields_mb']:.1f} MB, "
       f"peak RSS {m['peak_rss_before_fields_mb']:.0f} MB before the fields, {m['peak_rss_mb']:.0f} MB after")
 PY

@@ -3,13 +3,13 @@
 // conductances, piecewise linear with the series-resistor split); the weights of all
 // bones sum to 1; a voxel two bones seed holds 1/2 for each; a cut face insulates; a
 // piece no seed reaches is reported unreached with weight 0. Also the cores of
-// skin/bone_weight_seeds.h and the depth of skin/depth_conductance.h.
+// distance/bone_core_seeds.h and the depth of skin/depth_conductance.h.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "distance_solids.h"
-#include "skelseg/skin/bone_weight_seeds.h"
+#include "skelseg/distance/bone_core_seeds.h"
 #include "skelseg/skin/depth_conductance.h"
 #include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/weigh_by_bone_radius.h"
@@ -134,7 +134,7 @@ TEST(BoneWeightSeeds, TheCoreIsThinnerAndStopsShortOfAJointButNotOfALeaf) {
   const SolidIndex index = make_solid_index(g, make_mask(g, [](int, int, int) { return true; }));
   const BoneShape shape(Eigen::Vector3d(0.0105, 0.0105, 0.0105), 0.007, Eigen::Vector3d(0.0505, 0.0105, 0.0105), 0.007);
   for (const bool leaf : {false, true}) {
-    const BoneSeeds seeds = bone_weight_seeds(index, shape, leaf);
+    const BoneSeeds seeds = bone_core_seeds(index, shape, leaf);
     ASSERT_FALSE(seeds.fallback);
     int lo = 1000, hi = -1;
     double widest = 0;

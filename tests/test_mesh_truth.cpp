@@ -277,16 +277,16 @@ void check_mesh(const MeshRun& run, double min_accuracy, const std::vector<std::
 }
 
 // Floors of what the pipeline reaches today (issue 4 asks 97%), under the measured
-// humanoid 83.4% (tilted 82.9%) and quadruped 84.4% at seed 3 since assign_bones.h's
-// relative cost (2026-12-24; 81.4%, 80.9% and 83.9% before). The vertex bones are
-// re-judged by the bone shapes (relabel_by_bone_shapes.h: quadruped 78.7% -> 82.5%, the
-// neck's and tail's skin where they leave the chest and rump), and the cuts between far
-// bones lie at the contacts' necks (move_cuts_to_necks.h: humanoid 80.75% -> 81.4%, the
-// belly skin around the paws). Most errors left are boundaries between nearby bones one to
-// five voxels from where the truth's overlapping primitives cross (the chest's back, the
-// thigh tops in the pelvis sphere, the neck below the head); SKELSEG_VOXELS=1 prints the
-// ceiling of giving each vertex its voxel's bone (about 95%, so 97% needs the surface
-// re-judged, not only the voxels).
+// humanoid 85.2% (tilted 84.4%) and quadruped 84.0% at seed 3 since the graph-cut labels
+// (segment/label_bones_by_graph_cut.h, 2026-12-25; 83.4%, 82.9% and 84.4% with the
+// least-cost labels and the neck moves before; the quadruped at seeds 1, 5, 7: 83.2, 83.3,
+// 84.4%). The vertex bones are re-judged by the bone shapes (relabel_by_bone_shapes.h:
+// quadruped 78.7% -> 82.5%, the neck's and tail's skin where they leave the chest and
+// rump). Most errors left are boundaries between nearby bones one to five voxels from
+// where the truth's overlapping primitives cross (the chest's back, the thigh tops in the
+// pelvis sphere, the neck below the head); SKELSEG_VOXELS=1 prints the ceiling of giving
+// each vertex its voxel's bone (about 95%, so 97% needs the surface re-judged, not only
+// the voxels).
 constexpr double kHumanoidFloor = 0.805;
 constexpr double kQuadrupedFloor = 0.835;
 

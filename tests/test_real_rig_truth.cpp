@@ -268,11 +268,13 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 }
 
 // The pipeline's rig on every case, scored. The floors are on the means over the eight
-// cases, a regression guard a few points under what the pipeline reaches today (means of
-// 2026-12-24 with the harmonic weights of skin/harmonic_bone_weights.h and the radius
-// prior of skin/weigh_by_bone_radius.h, each vertex blending only bones the cut rule keeps
-// joined: dominant 0.754, gross errors 0.059, L1 0.501; with the paper's geodesic falloff
-// 0.707, 0.059, 0.565),
+// cases, a regression guard under what the pipeline reaches today (means of 2026-12-25,
+// the graph-cut labels of segment/label_bones_by_graph_cut.h, the harmonic weights of
+// skin/harmonic_bone_weights.h with the radius prior of skin/weigh_by_bone_radius.h, each
+// vertex blending only bones the cut rule keeps joined: dominant 0.779, gross errors
+// 0.053, L1 0.462; the least-cost labels with the neck moves before 0.754, 0.059, 0.501;
+// the paper's geodesic falloff 0.707, 0.059, 0.565), set at the midpoint between today's
+// and the least-cost labels' so that a return to those fails,
 // far from issue 23's targets (gross errors at most 1% on every case, dominant accuracy
 // 0.03 above Blender's bone heat, L1 at most 0.35): `bash bench/run.sh rig` prints both
 // side by side. SKELSEG_DUMP=DIR writes per case each vertex (model frame) with its
@@ -439,9 +441,9 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   ASSERT_GE(cases, 8);
   std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,
               sum_gross / cases, sum_l1 / cases);
-  EXPECT_GE(sum_dominant / cases, 0.735);
-  EXPECT_LE(sum_gross / cases, 0.07);
-  EXPECT_LE(sum_l1 / cases, 0.525);
+  EXPECT_GE(sum_dominant / cases, 0.766);
+  EXPECT_LE(sum_gross / cases, 0.056);
+  EXPECT_LE(sum_l1 / cases, 0.481);
   std::printf("with the default triangle budget: dominant %.3f, gross %.3f, L1 %.3f\n", budget.dominant / cases,
               budget.gross / cases, budget.l1 / cases);
   EXPECT_GE(budget.dominant / cases, sum_dominant / cases - 0.01);

@@ -13,12 +13,16 @@
 #include <map>
 #include <tuple>
 
+#include "skelseg/distance/bone_core_seeds.h"
 #include "skelseg/distance/bone_distances.h"
 #include "skelseg/distance/bone_seeds.h"
 #include "skelseg/distance/estimate_node_radius.h"
+#include "skelseg/distance/solid_depth.h"
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/segment/bone_graph_distances.h"
+#include "skelseg/segment/label_bones_by_graph_cut.h"
 #include "skelseg/segment/cut_edges.h"
+#include "skelseg/segment/relative_bone_costs.h"
 #include "skelseg/synth/toy_model.h"
 
 namespace {
@@ -61,8 +65,10 @@ struct Labels {
   int fallbacks = 0;
 };
 
-// Seeds from the bones' shapes with the given node radii, fields, assignment, accuracy.
-Labels label(const VoxelToy& t, const std::vector<double>& radii, const char* what) {
+// Seeds from the bones' shapes with the given node radii, fields, labels (the least-cost
+// assignment with plain distances, or the pipeline's default: the graph cut on relative
+// costs, label_bones_by_graph_cut.h), accuracy.
+Labels label(const VoxelToy& t, const std::vector<double>& radii, const char* what, bool graph_cut = false) {
   const auto bones = t.model.tree.bones();
   const SolidIndex& index = t.index;
   Labels l;
@@ -73,7 +79,18 @@ Labels label(const VoxelToy& t, const std::vector<double>& radii, const char* wh
     l.fallbacks += s.fallback;
     seeds.push_back(s.voxels);
   }
-  l.assignment = assign_bones(bone_distances(index, seeds), &index, &l.shapes);
+  const auto fields = bone_distances(index, seeds);
+  l.assignment = assign_bones(fields, &index, &l.shapes);
+  if (graph_cut) {
+    std::vector<int> children(size_t(t.model.tree.size()), 0);
+    for (int p : t.model.tree.parent)
+      if (p >= 0) ++children[size_t(p)];
+    std::vector<std::vector<int32_t>> cores;
+    for (size_t b = 0; b < bones.size(); ++b)
+      cores.push_back(bone_core_seeds(index, l.shapes[b], children[size_t(bones[b].second)] == 0).voxels);
+    l.assignment.bone = label_bones_by_graph_cut(index, relative_bone_costs(fields, index, l.shapes, kDefaultRelativeSofteningM),
+                                                 t.model.tree, CutEdgesOptions{}.threshold, cores, solid_depth(index)).bone;
+  }
   const auto& a = l.assignment;
   int64_t correct = 0, shell = 0, shell_correct = 0;
   std::map<std::pair<int, int>, int> confusion;
@@ -90,9 +107,9 @@ Labels label(const VoxelToy& t, const std::vector<double>& radii, const char* wh
   }
   l.all = double(correct) / index.size();
   l.shell = double(shell_correct) / shell;
-  std::printf("%s, %s radii: %d solid voxels (%lld on the shell), %zu bones, label accuracy "
+  std::printf("%s, %s radii%s: %d solid voxels (%lld on the shell), %zu bones, label accuracy "
               "%.4f over all solid voxels, %.4f on the shell, %d seed fallbacks\n",
-              t.model.kind.c_str(), what, index.size(), (long long)shell, bones.size(), l.all, l.shell,
+              t.model.kind.c_str(), what, graph_cut ? ", graph cut" : "", index.size(), (long long)shell, bones.size(), l.all, l.shell,
               l.fallbacks);
   if (std::getenv("SKELSEG_CONFUSION"))
     for (const auto& [k, v] : confusion)
@@ -102,7 +119,8 @@ Labels label(const VoxelToy& t, const std::vector<double>& radii, const char* wh
   return l;
 }
 
-void check_toy(const std::string& kind, double min_shell, double min_all, double max_estimate_loss) {
+void check_toy(const std::string& kind, double min_shell, double min_all, double max_estimate_loss, double min_cut_shell,
+               double min_cut_all) {
   const VoxelToy t = voxelise(kind);
   const SolidIndex& index = t.index;
   const auto bones = t.model.tree.bones();
@@ -121,29 +139,44 @@ void check_toy(const std::string& kind, double min_shell, double min_all, double
   EXPECT_GE(est.shell, given.shell - max_estimate_loss);
   EXPECT_GE(est.all, given.all - max_estimate_loss);
 
-  const CutEdges cuts = cut_edges(index, given.assignment.bone, bone_graph_distances(t.model.tree));
-  EXPECT_GT(cuts.cut_pairs, 100);  // the toys' contacts are fused on purpose
   // A cut pair whose two voxels truly belong to one bone would tear a part apart.
-  int64_t wrong_cuts = 0;
-  std::map<std::tuple<int, int, int>, int> wrong_by;
-  const auto& bone = given.assignment.bone;
-  for (int32_t s = 0; s < index.size(); ++s)
-    for (int dir = 1; dir < 6; dir += 2)
-      if (cuts.cut_mask[s] >> dir & 1) {
-        const int truth = t.truth_bone[index.dense[s]];
-        if (truth == t.truth_bone[index.dense[index.neighbours[s][dir]]]) {
-          ++wrong_cuts;
-          ++wrong_by[{truth, bone[s], bone[index.neighbours[s][dir]]}];
+  auto wrong_cuts_of = [&](const Labels& l, const char* what) {
+    const CutEdges cuts = cut_edges(index, l.assignment.bone, bone_graph_distances(t.model.tree));
+    EXPECT_GT(cuts.cut_pairs, 100) << what;  // the toys' contacts are fused on purpose
+    int64_t wrong_cuts = 0;
+    std::map<std::tuple<int, int, int>, int> wrong_by;
+    const auto& bone = l.assignment.bone;
+    for (int32_t s = 0; s < index.size(); ++s)
+      for (int dir = 1; dir < 6; dir += 2)
+        if (cuts.cut_mask[s] >> dir & 1) {
+          const int truth = t.truth_bone[index.dense[s]];
+          if (truth == t.truth_bone[index.dense[index.neighbours[s][dir]]]) {
+            ++wrong_cuts;
+            ++wrong_by[{truth, bone[s], bone[index.neighbours[s][dir]]}];
+          }
         }
-      }
-  if (std::getenv("SKELSEG_CONFUSION"))
-    for (const auto& [k, v] : wrong_by)
-      if (v > 20)
-        std::printf("  wrong cut in %s: %s | %s: %d\n", t.model.tree.bone_name(bones[std::get<0>(k)]).c_str(),
-                    t.model.tree.bone_name(bones[std::get<1>(k)]).c_str(),
-                    t.model.tree.bone_name(bones[std::get<2>(k)]).c_str(), v);
-  std::printf("%s: %lld of %lld pairs cut, %lld of them join voxels of one true bone\n", kind.c_str(),
-              (long long)cuts.cut_pairs, (long long)cuts.adjacent_pairs, (long long)wrong_cuts);
+    if (std::getenv("SKELSEG_CONFUSION"))
+      for (const auto& [k, v] : wrong_by)
+        if (v > 20)
+          std::printf("  wrong cut in %s: %s | %s: %d\n", t.model.tree.bone_name(bones[std::get<0>(k)]).c_str(),
+                      t.model.tree.bone_name(bones[std::get<1>(k)]).c_str(),
+                      t.model.tree.bone_name(bones[std::get<2>(k)]).c_str(), v);
+    std::printf("%s, %s: %lld of %lld pairs cut, %lld of them join voxels of one true bone\n", kind.c_str(), what,
+                (long long)cuts.cut_pairs, (long long)cuts.adjacent_pairs, (long long)wrong_cuts);
+    return std::pair<int64_t, int64_t>(wrong_cuts, cuts.cut_pairs);
+  };
+  wrong_cuts_of(given, "least cost");
+  // The pipeline's labels (the graph cut): floors under what seed 7 gives (this toy is
+  // exact: no scan noise), and their cuts rarely split one true bone (least cost: the
+  // humanoid's 648 of 776, the quadruped's 0 of 198; the graph cut 68 of 344 and 0 of 150,
+  // the humanoid's along the hands and forearms lying on the belly, where the truth's
+  // primitives overlap).
+  const Labels cut = label(t, t.model.node_radii, "given", true);
+  EXPECT_EQ(cut.assignment.unreachable, 0);
+  EXPECT_GE(cut.shell, min_cut_shell);
+  EXPECT_GE(cut.all, min_cut_all);
+  const auto [wrong, pairs] = wrong_cuts_of(cut, "graph cut");
+  EXPECT_LE(double(wrong), 0.25 * double(pairs));
 }
 
 // Regression floors just under what is measured at seed 7 (given radii: humanoid shell
@@ -155,7 +188,12 @@ void check_toy(const std::string& kind, double min_shell, double min_all, double
 // which changes how the tie rule splits the pelvis sphere between the belly and the hips.
 // SKELSEG_CONFUSION=1 prints the confused bone pairs on the shell and where cuts split one
 // true bone.
-TEST(SegmentTruth, Humanoid) { check_toy("humanoid", 0.89, 0.86, 0.065); }
-TEST(SegmentTruth, Quadruped) { check_toy("quadruped", 0.96, 0.96, 0.03); }
+// The graph cut (2026-12-25): humanoid shell 0.9230, all 0.8995; quadruped 0.9082, 0.8828,
+// under least cost there: its Potts boundaries move the joints of the quadruped's thick
+// body (hips, shoulders) towards narrower places, away from where this generator's
+// primitives cross (label_bones_by_graph_cut.h gives the figures on artist rigs, which
+// it wins).
+TEST(SegmentTruth, Humanoid) { check_toy("humanoid", 0.89, 0.86, 0.065, 0.92, 0.895); }
+TEST(SegmentTruth, Quadruped) { check_toy("quadruped", 0.96, 0.96, 0.03, 0.90, 0.875); }
 
 }  // namespace

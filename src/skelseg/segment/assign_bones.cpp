@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "skelseg/segment/relative_bone_costs.h"
+
 namespace skelseg {
 
 // The bone's hull with its parent-end sphere no bigger than its child-end sphere. A
@@ -16,20 +18,6 @@ namespace skelseg {
 BoneShape judged_bone_shape(const BoneShape& sh) {
   return BoneShape(sh.c1, std::min(sh.r1, sh.r2), sh.c2, sh.r2);
 }
-
-namespace {
-
-// The relative cost of a voxel centre p for a bone (assign_bones.h): its judged shape and
-// its field value d there.
-double relative_cost(const BoneShape& judged, const Eigen::Vector3d& p, double d, double k) {
-  const Eigen::Vector3d e = judged.c2 - judged.c1;
-  const double t = e.squaredNorm() > 0 ? std::clamp((p - judged.c1).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
-  const double r = judged.r1 + t * (judged.r2 - judged.r1);
-  if (d > 0) return (r + d) / (r + k);
-  return (p - (judged.c1 + t * e)).norm() / (r + k);
-}
-
-}  // namespace
 
 BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
                             const SolidIndex* index, const std::vector<BoneShape>* shapes,
@@ -59,7 +47,7 @@ BoneAssignment assign_bones(const std::vector<std::vector<float>>& distances,
         for (size_t b = 0; b < nb; ++b) {
           const float d = distances[b][s];
           if (!std::isfinite(d)) continue;
-          const double c = relative_cost(judged[b], p, d, options.relative_softening_m);
+          const double c = relative_bone_cost(judged[b], p, d, options.relative_softening_m);
           if (c < best) {
             best = c, best_bone = static_cast<int32_t>(b);
             deepest = judged[b].signed_distance(p);

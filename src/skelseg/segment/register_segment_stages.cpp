@@ -7,11 +7,14 @@
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/core/json_reader.h"
 #include "skelseg/core/log.h"
+#include "skelseg/distance/bone_core_seeds.h"
 #include "skelseg/distance/register_distance_stages.h"
+#include "skelseg/distance/solid_depth.h"
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/segment/bone_graph_distances.h"
 #include "skelseg/segment/cut_edges.h"
-#include "skelseg/segment/move_cuts_to_necks.h"
+#include "skelseg/segment/label_bones_by_graph_cut.h"
+#include "skelseg/segment/relative_bone_costs.h"
 #include "skelseg/skeleton/bone_shape.h"
 #include "skelseg/skeleton/bone_shape_of.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
@@ -50,21 +53,51 @@ void register_segment_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "assign_and_cut";
-    s.version = 5;  // 2: fallback_bones; 3: the artifact records its cut threshold; 4: cuts moved to necks;
-                    // 5: relative cost (assign_bones.h)
+    s.version = 6;  // 2: fallback_bones; 3: the artifact records its cut threshold; 4: cuts moved to necks;
+                    // 5: relative cost (assign_bones.h); 6: method graph_cut (label_bones_by_graph_cut.h), no neck moves
     s.options_section = "segment";
-    s.default_options = {{"cut_threshold", CutEdgesOptions{}.threshold},
-                         {"neck_band_voxels", NeckOptions{}.band_voxels},
-                         {"relative_softening_m", kDefaultRelativeSofteningM}};
+    const GraphCutLabelOptions graph_cut_defaults;
+    s.default_options = {{"method", "graph_cut"},
+                         {"cut_threshold", CutEdgesOptions{}.threshold},
+                         {"relative_softening_m", kDefaultRelativeSofteningM},
+                         {"cut_data_weight", graph_cut_defaults.data_weight},
+                         {"cut_depth_exponent", graph_cut_defaults.depth_exponent},
+                         {"cut_near_weight", graph_cut_defaults.near_weight},
+                         {"cut_band", graph_cut_defaults.band},
+                         {"cut_band_voxels", graph_cut_defaults.band_voxels},
+                         {"cut_cycles", graph_cut_defaults.cycles},
+                         {"cut_core_scale", BoneCoreOptions{}.scale}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
                 {"skeleton", artifact_type<Skeleton3d>()},
                 {"distance", collection_type(artifact_type<BoneField>())}};
     s.output_type = artifact_type<Segmentation>();
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      const JsonRef options = JsonRef(o, "config", "/segment");
       CutEdgesOptions cut_options;
-      cut_options.threshold = static_cast<int>(JsonRef(o, "config", "/segment")["cut_threshold"].integer_in(1, 1000));
-      NeckOptions neck_options;
-      neck_options.band_voxels = static_cast<int>(JsonRef(o, "config", "/segment")["neck_band_voxels"].integer_in(0, 64));
+      cut_options.threshold = static_cast<int>(options["cut_threshold"].integer_in(1, 1000));
+      const std::string method = options["method"].string();
+      if (method != "graph_cut" && method != "least_cost") options["method"].fail("expected \"graph_cut\" or \"least_cost\"");
+      AssignOptions assign_options;
+      assign_options.relative_softening_m = options["relative_softening_m"].number();
+      if (assign_options.relative_softening_m > 0.1)
+        options["relative_softening_m"].fail("expected at most 0.1 m (negative: plain distances)");
+      if (method == "graph_cut" && !(assign_options.relative_softening_m >= 0))
+        options["relative_softening_m"].fail("expected a number in [0, 0.1] m with method \"graph_cut\"");
+      GraphCutLabelOptions graph_cut;
+      graph_cut.data_weight = options["cut_data_weight"].number();
+      if (!(graph_cut.data_weight >= 0 && graph_cut.data_weight <= 1e6)) options["cut_data_weight"].fail("expected a number in [0, 1e6]");
+      graph_cut.depth_exponent = options["cut_depth_exponent"].number();
+      if (!(graph_cut.depth_exponent >= 0 && graph_cut.depth_exponent <= 8)) options["cut_depth_exponent"].fail("expected a number in [0, 8]");
+      graph_cut.near_weight = options["cut_near_weight"].number();
+      if (!(graph_cut.near_weight >= 0.5 && graph_cut.near_weight <= 1)) options["cut_near_weight"].fail("expected a number in [0.5, 1]");
+      graph_cut.band = options["cut_band"].number();
+      if (!(graph_cut.band >= 0 && graph_cut.band <= 1e6)) options["cut_band"].fail("expected a number in [0, 1e6]");
+      graph_cut.band_voxels = static_cast<int>(options["cut_band_voxels"].integer_in(-1, 1000));
+      graph_cut.cycles = static_cast<int>(options["cut_cycles"].integer_in(0, 100));
+      BoneCoreOptions core_options;
+      core_options.scale = options["cut_core_scale"].number();
+      if (!(core_options.scale > 0 && core_options.scale <= 1)) options["cut_core_scale"].fail("expected a number in (0, 1]");
+
       const SolidIndex& index = in.value<SolidIndex>("index");
       const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
       const CollectionArtifact& fields = in.collection("distance");
@@ -83,19 +116,27 @@ void register_segment_stages(StageRegistry& registry) {
                    {{"bone", skeleton.tree.bone_name(bones[b])}});
         }
       }
-      AssignOptions assign_options;
-      assign_options.relative_softening_m = JsonRef(o, "config", "/segment")["relative_softening_m"].number();
-      if (assign_options.relative_softening_m > 0.1)
-        JsonRef(o, "config", "/segment")["relative_softening_m"].fail("expected at most 0.1 m (negative: plain distances)");
-      BoneAssignment assignment = assign_bones(distances, &index, &shapes, assign_options);
-      const auto graph = bone_graph_distances(skeleton.tree);
-      const NeckCounts necks = move_cuts_to_necks(index, assignment.bone, graph, cut_options.threshold, neck_options);
-      if (necks.changed > 0) {  // the counts per bone follow the moved voxels
-        std::fill(assignment.voxels_per_bone.begin(), assignment.voxels_per_bone.end(), 0);
-        for (const int32_t b : assignment.bone)
+      BoneAssignment assignment;
+      GraphCutLabels labels;
+      if (method == "least_cost") {
+        assignment = assign_bones(distances, &index, &shapes, assign_options);
+      } else {
+        std::vector<int> children(size_t(skeleton.tree.size()), 0);
+        for (int p : skeleton.tree.parent)
+          if (p >= 0) ++children[size_t(p)];
+        std::vector<std::vector<int32_t>> cores;
+        for (const auto& b : bones)
+          cores.push_back(bone_core_seeds(index, bone_shape_of(skeleton, b), children[size_t(b.second)] == 0, core_options).voxels);
+        labels = label_bones_by_graph_cut(index, relative_bone_costs(distances, index, shapes, assign_options.relative_softening_m),
+                                          skeleton.tree, cut_options.threshold, cores, solid_depth(index), graph_cut);
+        assignment.bone = std::move(labels.bone);
+        assignment.voxels_per_bone.assign(bones.size(), 0);
+        for (const int32_t b : assignment.bone) {
           if (b >= 0) ++assignment.voxels_per_bone[size_t(b)];
+          else ++assignment.unreachable;
+        }
       }
-      CutEdges cuts = cut_edges(index, assignment.bone, graph, cut_options);
+      CutEdges cuts = cut_edges(index, assignment.bone, bone_graph_distances(skeleton.tree), cut_options);
       Segmentation seg;
       seg.bone = std::move(assignment.bone);
       seg.cut_mask = std::move(cuts.cut_mask);
@@ -109,8 +150,8 @@ void register_segment_stages(StageRegistry& registry) {
                                {"adjacent_pairs", seg.adjacent_pairs},
                                {"cut_pairs", seg.cut_pairs},
                                {"fallback_bones", seg.fallback_bones.size()},
-                               {"neck_band_voxels", necks.band},
-                               {"moved_to_necks", necks.changed}};
+                               {"graph_cut_cycles", labels.cycles},
+                               {"graph_cut_free_voxels", labels.free_voxels}};
       return StageResult{make_artifact(std::move(seg)), counts};
     };
     registry.add(std::move(s));

@@ -1,10 +1,14 @@
 // The segmentation stage of the pipeline (paper 5.2) and its artifact.
 //
-// assign_and_cut (version 5, options section "segment": cut_threshold 3, neck_band_voxels 4,
-//   relative_softening_m 0.001; docs/options.md)
+// assign_and_cut (version 6, options section "segment": method "graph_cut"
+//   (label_bones_by_graph_cut.h; "least_cost": assign_bones.h, the paper's nearest bone),
+//   cut_threshold 3, relative_softening_m 0.001, cut_data_weight, cut_depth_exponent,
+//   cut_near_weight, cut_band, cut_band_voxels, cut_cycles, cut_core_scale;
+//   docs/options.md)
 //   In : index, skeleton, distance (the bone fields). Out: segmentation (bone per solid
 //   voxel, cut mask, the bones seeded by the fallback). Counts: unreachable,
-//   adjacent_pairs, cut_pairs, fallback_bones. Logs a warning per fallback bone.
+//   adjacent_pairs, cut_pairs, fallback_bones, graph_cut_cycles, graph_cut_free_voxels. Logs a warning
+//   per fallback bone.
 #pragma once
 
 #include <cstdint>

@@ -2,8 +2,7 @@
 // depth in the solid, raised to a power.
 //
 // In : the solid index; the exponent p >= 0.
-// Out: per solid id (d + 1/2)^p, d = the first-order fast-marching distance (voxels) from
-//      the solid's boundary voxels (those with a non-solid face neighbour, d = 0).
+// Out: per solid id (d + 1/2)^p, d = the voxel's depth (distance/solid_depth.h, voxels).
 // Why: a harmonic weight is the chance that a random walk from the voxel reaches the
 //      bone's seeds first. With a uniform conductance the skin of a fat part (the side of
 //      a wide head, a belly) goes to a thin limb lying on it, whose seeds are a few voxels
@@ -11,7 +10,7 @@
 //      with depth makes the walk drift inwards, into the core of the part it is on, and a
 //      contact between two parts, shallow on both sides, conducts little. Measured on the
 //      eight real-rig cases (tests/test_real_rig_truth.cpp, 2026-12-24; means of dominant
-//      joint, gross errors, weight L1; the seeds of bone_weight_seeds.h, scale 0.5, trim
+//      joint, gross errors, weight L1; the seeds of bone_core_seeds.h, scale 0.5, trim
 //      0.2): p = 2 0.750 / 0.048 / 0.516, 4 0.754 / 0.046 / 0.504, 6 0.754 / 0.045 / 0.498,
 //      8 0.745 / 0.053 / 0.518; with full-shape seeds p = 0 0.731 / 0.067 / 0.569, 6 0.752 /
 //      0.050 / 0.533.

@@ -14,7 +14,7 @@
 #include "skelseg/core/log.h"
 #include "skelseg/segment/assign_bones.h"
 #include "skelseg/skeleton/bone_shape_of.h"
-#include "skelseg/skin/bone_weight_seeds.h"
+#include "skelseg/distance/bone_core_seeds.h"
 #include "skelseg/skin/depth_conductance.h"
 #include "skelseg/skin/harmonic_bone_weights.h"
 #include "skelseg/skin/skin_weights.h"
@@ -133,8 +133,8 @@ void register_skin_stages(StageRegistry& registry) {
     s.version = 2;  // 2: quantised to 1/65535
     s.options_section = "skin";
     s.default_options = {{"method", "harmonic"},
-                         {"seed_scale", BoneWeightSeedOptions{}.scale},
-                         {"seed_trim", BoneWeightSeedOptions{}.trim},
+                         {"seed_scale", BoneCoreOptions{}.scale},
+                         {"seed_trim", BoneCoreOptions{}.trim},
                          {"depth_exponent", kDefaultDepthExponent},
                          {"radius_falloff", kDefaultRadiusFalloff}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
@@ -144,7 +144,7 @@ void register_skin_stages(StageRegistry& registry) {
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
       JsonRef j(o, "config", "/skin");
       const std::string method = skin_method(o);
-      BoneWeightSeedOptions seed_options;
+      BoneCoreOptions seed_options;
       seed_options.scale = j["seed_scale"].number();
       if (!(seed_options.scale > 0 && seed_options.scale <= 1)) j["seed_scale"].fail("expected a number in (0, 1]");
       seed_options.trim = j["seed_trim"].number();
@@ -166,7 +166,7 @@ void register_skin_stages(StageRegistry& registry) {
         if (p >= 0) ++children[size_t(p)];
       std::vector<std::vector<int32_t>> seeds;
       for (const auto& b : bones)
-        seeds.push_back(bone_weight_seeds(index, bone_shape_of(skeleton, b), children[size_t(b.second)] == 0, seed_options).voxels);
+        seeds.push_back(bone_core_seeds(index, bone_shape_of(skeleton, b), children[size_t(b.second)] == 0, seed_options).voxels);
       HarmonicWeights harmonic = harmonic_bone_weights(index, seeds, depth_conductance(index, exponent), segment.cut_mask);
       out.weight = std::move(harmonic.weight);
       if (radius_falloff > 0) {

@@ -3,7 +3,7 @@
 //   bone_weights  (index, segment, skeleton) -> BoneWeights
 //     options section "skin": method, seed_scale, seed_trim, depth_exponent,
 //     radius_falloff. Method "harmonic" (the default): each bone's harmonic weight over
-//     the solid (harmonic_bone_weights.h), held at 1 on its core (bone_weight_seeds.h) and
+//     the solid (harmonic_bone_weights.h), held at 1 on its core (bone_core_seeds.h) and
 //     0 on the other bones' cores, conducting by depth (depth_conductance.h), insulated
 //     across the segmentation's cut faces so that no weight blends across a cut, then
 //     weighed by each bone's radius (weigh_by_bone_radius.h). Method "geodesic"

@@ -1,14 +1,14 @@
-#include "skelseg/skin/bone_weight_seeds.h"
+#include "skelseg/distance/bone_core_seeds.h"
 
 #include <algorithm>
 #include <stdexcept>
 
 namespace skelseg {
 
-BoneSeeds bone_weight_seeds(const SolidIndex& index, const BoneShape& shape, bool leaf,
-                            const BoneWeightSeedOptions& options) {
-  if (!(options.scale > 0 && options.scale <= 1)) throw std::invalid_argument("bone_weight_seeds: scale outside (0, 1]");
-  if (!(options.trim >= 0 && options.trim < 0.5)) throw std::invalid_argument("bone_weight_seeds: trim outside [0, 0.5)");
+BoneSeeds bone_core_seeds(const SolidIndex& index, const BoneShape& shape, bool leaf,
+                            const BoneCoreOptions& options) {
+  if (!(options.scale > 0 && options.scale <= 1)) throw std::invalid_argument("bone_core_seeds: scale outside (0, 1]");
+  if (!(options.trim >= 0 && options.trim < 0.5)) throw std::invalid_argument("bone_core_seeds: trim outside [0, 0.5)");
   const Eigen::Vector3d e = shape.c2 - shape.c1;
   const double t1 = options.trim, t2 = leaf ? 1.0 : 1.0 - options.trim;
   const double voxel = index.grid.voxel_size;

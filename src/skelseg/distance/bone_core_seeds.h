@@ -1,5 +1,6 @@
-// The seeds that hold a bone's harmonic weight at 1 (harmonic_bone_weights.h): the solid
-// voxels inside a thinner, shorter copy of the bone's shape, its core.
+// A bone's core: the solid voxels inside a thinner, shorter copy of the bone's shape. They
+// hold the bone's harmonic weight at 1 (skin/harmonic_bone_weights.h) and keep the bone's
+// side in the segmentation's cuts (segment/cut_bone_subtrees.h).
 //
 // In : the solid index; the bone's shape (world, m: skeleton/bone_shape_of.h, the hull of
 //      its two node spheres); whether its child node is a leaf (a hand, a head, a tail's
@@ -25,12 +26,12 @@
 
 namespace skelseg {
 
-struct BoneWeightSeedOptions {
+struct BoneCoreOptions {
   double scale = 0.5;   // the core's radii over the shape's, (0, 1]. Default 0.5.
   double trim = 0.15;   // the share of the bone cut off each non-leaf end, [0, 0.5). Default 0.15.
 };
 
-BoneSeeds bone_weight_seeds(const SolidIndex& index, const BoneShape& shape_world, bool leaf,
-                            const BoneWeightSeedOptions& options = {});
+BoneSeeds bone_core_seeds(const SolidIndex& index, const BoneShape& shape_world, bool leaf,
+                            const BoneCoreOptions& options = {});
 
 }  // namespace skelseg
