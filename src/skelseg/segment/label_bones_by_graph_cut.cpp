@@ -47,13 +47,18 @@ struct Problem {
   const std::vector<std::vector<float>>& costs;
   const std::vector<float>& least;    // per voxel: its least cost over the bones
   const std::vector<int32_t>& fixed;  // per voxel: the bone a core holds it to, -1 none
-  const std::vector<float>& depth;
+  const std::vector<float>& face;  // per voxel (depth + 1/2)^p: a face costs the lesser of its two voxels'
   const GraphCutLabelOptions& options;
 };
 
-double face_cost(const Problem& p, size_t u, size_t v) {
-  return std::pow(double(std::min(p.depth[u], p.depth[v])) + 0.5, p.options.depth_exponent);
-}
+// Per-voxel scratch of the moves, allocated once: steps from the expanding bone's region
+// and the graph node of each candidate, reset after each move where they were set.
+struct Scratch {
+  std::vector<int32_t> steps;
+  std::vector<long> node;
+};
+
+double face_cost(const Problem& p, size_t u, size_t v) { return double(std::min(p.face[u], p.face[v])); }
 
 // The boundary weight between bones a and b: 0 for one bone, 1 for bones the cut rule
 // cuts apart, near_weight for bones it keeps joined (a metric for near_weight in [1/2, 1],
@@ -74,12 +79,22 @@ double data_cost(const Problem& p, size_t v, int b) {
 // One expansion move (Boykov, Veksler and Zabih 2001) of bone alpha: each voxel within
 // band_voxels steps of alpha's region either keeps its bone or takes alpha, whichever the
 // minimum cut of the Potts energy says. Returns how many voxels took alpha.
-int64_t expand(const Problem& p, int alpha, std::vector<int32_t>& label, int64_t& free_voxels) {
+int64_t expand(const Problem& p, int alpha, std::vector<int32_t>& label, Scratch& scratch, int64_t& free_voxels) {
   const SolidIndex& index = p.index;
   const size_t n = label.size();
-  std::vector<int32_t> steps(n, -1), front, next;
+  std::vector<int32_t>& steps = scratch.steps;
+  std::vector<long>& node = scratch.node;
+  std::vector<int32_t> front, next, touched;
   for (size_t v = 0; v < n; ++v)
-    if (label[v] == alpha) steps[v] = 0, front.push_back(int32_t(v));
+    if (label[v] == alpha) steps[v] = 0, front.push_back(int32_t(v)), touched.push_back(int32_t(v));
+  struct Reset {  // steps and node back to -1 wherever this move set them
+    std::vector<int32_t>& steps;
+    std::vector<long>& node;
+    const std::vector<int32_t>& touched;
+    ~Reset() {
+      for (int32_t v : touched) steps[size_t(v)] = -1, node[size_t(v)] = -1;
+    }
+  } reset{steps, node, touched};
   if (front.empty()) return 0;
   const int reach = p.options.band_voxels < 0 ? std::numeric_limits<int>::max() : p.options.band_voxels;
   std::vector<int32_t> candidates;
@@ -88,13 +103,12 @@ int64_t expand(const Problem& p, int alpha, std::vector<int32_t>& label, int64_t
     for (int32_t v : front)
       for (int32_t t : index.neighbours[size_t(v)])
         if (t >= 0 && steps[size_t(t)] < 0 && label[size_t(t)] >= 0) {
-          steps[size_t(t)] = k, next.push_back(t);
+          steps[size_t(t)] = k, next.push_back(t), touched.push_back(t);
           if (p.fixed[size_t(t)] < 0 && std::isfinite(data_cost(p, size_t(t), alpha))) candidates.push_back(t);
         }
     front.swap(next);
   }
   if (candidates.empty()) return 0;
-  std::vector<long> node(n, -1);
   long count = 0;
   for (int32_t v : candidates) node[size_t(v)] = count++;
   free_voxels += count;
@@ -181,10 +195,13 @@ GraphCutLabels label_bones_by_graph_cut(const SolidIndex& index, const std::vect
     if (fixed[v] < -1) fixed[v] = -1;
     else if (fixed[v] >= 0) out.bone[v] = fixed[v];
   const std::vector<std::vector<int>> graph = bone_graph_distances(tree);
-  const Problem problem{index, graph, cut_threshold, costs, least, fixed, depth, options};
+  std::vector<float> face(n);
+  for (size_t v = 0; v < n; ++v) face[v] = float(std::pow(double(depth[v]) + 0.5, options.depth_exponent));
+  const Problem problem{index, graph, cut_threshold, costs, least, fixed, face, options};
+  Scratch scratch{std::vector<int32_t>(n, -1), std::vector<long>(n, -1)};
   for (int cycle = 0; cycle < options.cycles; ++cycle) {
     int64_t changed = 0;
-    for (size_t b = 0; b < nb; ++b) changed += expand(problem, int(b), out.bone, out.free_voxels);
+    for (size_t b = 0; b < nb; ++b) changed += expand(problem, int(b), out.bone, scratch, out.free_voxels);
     ++out.cycles;
     if (changed == 0) break;
   }
