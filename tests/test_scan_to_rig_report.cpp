@@ -183,7 +183,7 @@ TEST_F(ScanToRigReport, NothingLeftToMeshIsABadInputNotACrash) {
   EXPECT_FALSE(fs::exists(dir_->path() / "out-empty"));
 }
 
-TEST_F(ScanToRigReport, BadMeshSkinAndReportOptionsAreNamed) {
+TEST_F(ScanToRigReport, BadMeshSkinAndReportOptionsAreNamed) {  // and the segmentation's
   const std::pair<const char*, const char*> cases[] = {
       {R"({"format": "skelseg-config/1", "mesh": {"cut_gap_voxels": 2.0}})", "/mesh/cut_gap_voxels"},
       {R"({"format": "skelseg-config/1", "mesh": {"bone_by_shape_margin_voxels": -1.0}})",
@@ -192,7 +192,18 @@ TEST_F(ScanToRigReport, BadMeshSkinAndReportOptionsAreNamed) {
       {R"({"format": "skelseg-config/1", "mesh": {"target_triangles": 1.5}})", "/mesh/target_triangles"},
       {R"({"format": "skelseg-config/1", "mesh": {"simplify_max_error_voxels": 0}})", "/mesh/simplify_max_error_voxels"},
       {R"({"format": "skelseg-config/1", "skin": {"max_influences": 9}})", "/skin/max_influences"},
-      {R"({"format": "skelseg-config/1", "report": {"image_size": 3}})", "/report/image_size"}};
+      {R"({"format": "skelseg-config/1", "report": {"image_size": 3}})", "/report/image_size"},
+      // The segmentation's graph cut (segment/label_bones_by_graph_cut.h): a typo in the
+      // method, an energy that is not a metric, negative weights, bands or cores out of range.
+      {R"({"format": "skelseg-config/1", "segment": {"method": "graphcut"}})", "/segment/method"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_near_weight": 0.2}})", "/segment/cut_near_weight"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_data_weight": -1.0}})", "/segment/cut_data_weight"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_depth_exponent": 9.0}})", "/segment/cut_depth_exponent"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_band": -0.5}})", "/segment/cut_band"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_band_voxels": -2}})", "/segment/cut_band_voxels"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_cycles": 1.5}})", "/segment/cut_cycles"},
+      {R"({"format": "skelseg-config/1", "segment": {"cut_core_scale": 0}})", "/segment/cut_core_scale"},
+      {R"({"format": "skelseg-config/1", "segment": {"relative_softening_m": -1.0}})", "/segment/relative_softening_m"}};
   int n = 0;
   for (const auto& [text, field] : cases) {
     const fs::path config = dir_->path() / ("bad_options_" + std::to_string(n++) + ".json");
