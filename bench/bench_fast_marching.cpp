@@ -12,7 +12,8 @@
 // paper's Bear_white2 size (about 265k solid voxels, 17 bones at 128^3) is girth 1.55 over
 // the 0.25 m cube.
 // Usage: bench_fast_marching [resolution=128] [threads=2] [repeats=3] [out_dir|-] [girth=1]
-//        [cube=0.25]
+//        [cube=0.25] [band_voxels=the default]
+// band_voxels is segment.cut_band_voxels (the graph cut's reach per move; -1 = anywhere).
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 
@@ -57,6 +58,8 @@ int main(int argc, char** argv) {
   const std::string out_dir = argc > 4 && std::string(argv[4]) != "-" ? argv[4] : "";
   const double girth = argc > 5 ? std::atof(argv[5]) : 1.0;
   const double cube = argc > 6 ? std::atof(argv[6]) : 0.25;
+  GraphCutLabelOptions graph_cut_options;
+  if (argc > 7) graph_cut_options.band_voxels = std::atoi(argv[7]);
 
   const ToyModel model = make_toy_model("humanoid", 7, girth);
   VolumeGrid grid;
@@ -127,7 +130,8 @@ int main(int argc, char** argv) {
     for (size_t b = 0; b < bones.size(); ++b)
       cores.push_back(bone_core_seeds(index, shapes[b], children[size_t(bones[b].second)] == 0).voxels);
     GraphCutLabels labels = label_bones_by_graph_cut(index, relative_bone_costs(fields, index, shapes, kDefaultRelativeSofteningM),
-                                                      model.tree, CutEdgesOptions{}.threshold, cores, solid_depth(index));
+                                                      model.tree, CutEdgesOptions{}.threshold, cores, solid_depth(index),
+                                                      graph_cut_options);
     free_voxels = labels.free_voxels;
     a.bone = std::move(labels.bone);
     best_graph_cut = std::min(best_graph_cut, seconds_since(t0));

@@ -271,15 +271,16 @@ TEST(RealRigTruth, BadPoseFilesNameTheFileAndTheField) {
 // cases, a regression guard under what the pipeline reaches today (means of 2026-12-25,
 // the graph-cut labels of segment/label_bones_by_graph_cut.h, the harmonic weights of
 // skin/harmonic_bone_weights.h with the radius prior of skin/weigh_by_bone_radius.h, each
-// vertex blending only bones the cut rule keeps joined: dominant 0.779, gross errors
-// 0.053, L1 0.462; the least-cost labels with the neck moves before 0.754, 0.059, 0.501;
-// the paper's geodesic falloff 0.707, 0.059, 0.565), set at the midpoint between today's
-// and the least-cost labels' so that a return to those fails,
-// far from issue 23's targets (gross errors at most 1% on every case, dominant accuracy
-// 0.03 above Blender's bone heat, L1 at most 0.35): `bash bench/run.sh rig` prints both
-// side by side. SKELSEG_DUMP=DIR writes per case each vertex (model frame) with its
-// verdict (1 right, 2 wrong, 3 gross), bone, heaviest node and the truth's heaviest node,
-// for a look at where the errors sit.
+// vertex blending only bones the cut rule keeps joined, each vertex's truth read on the
+// truth surface facing its way (RigScoreOptions::facing_slack): dominant 0.792, gross
+// errors 0.038, L1 0.438; the least-cost labels alone 0.752, 0.062, 0.504), set at the
+// midpoint between the two so that a return to the least-cost labels fails. Judged by the
+// closest point alone (facing_slack < 0, as every figure before 2026-12-25 12:30 UTC) the same rigs
+// scored 0.779, 0.053, 0.462. Far from issue 23's targets (gross errors at most 1% on every
+// case, dominant accuracy 0.03 above Blender's bone heat, L1 at most 0.35): `bash
+// bench/run.sh rig` prints both side by side. SKELSEG_DUMP=DIR writes per case each vertex
+// (model frame) with its verdict (1 right, 2 wrong, 3 gross), bone, heaviest node, the
+// truth's heaviest node and its normal, for a look at where the errors sit.
 // The rig as the user gets it (the mesh cut to the default triangle budget) against the same
 // run at full density: the weights are the same at every kept vertex, and the scores,
 // taken per vertex, must not move by more than 0.01 (issue 24 item 1).
@@ -414,13 +415,14 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
                 (long long)r.vertices, r.dominant_accuracy, r.gross_errors, r.weight_l1, (long long)r.cross_part_triangles,
                 r.closed_parts, r.parts, r.coverage, (long long)r.off_surface);
     EXPECT_GT(r.coverage, 0.97) << c.name;  // the rig covers the whole character
-    if (const char* dump = std::getenv("SKELSEG_DUMP")) {  // diagnosis: per vertex (model frame) its verdict
+    if (const char* dump = std::getenv("SKELSEG_DUMP")) {  // diagnosis: per vertex (model frame) its verdict, labels, normal
       std::FILE* f = std::fopen((std::string(dump) + "/" + c.name + ".txt").c_str(), "w");
       ASSERT_TRUE(f) << dump;
       for (size_t v = 0; v < rig.mesh.positions.size(); ++v)
-        std::fprintf(f, "%.4f %.4f %.4f %d %d %d %d\n", rig.mesh.positions[v].x(), rig.mesh.positions[v].y(),
-                     rig.mesh.positions[v].z(), int(r.verdict[v]), int(rig.mesh.bone[v]),
-                     node_of_joint[rig.skin.joints[v][0]], r.truth_dominant[v]);
+        std::fprintf(f, "%.4f %.4f %.4f %d %d %d %d %.3f %.3f %.3f\n", rig.mesh.positions[v].x(),
+                     rig.mesh.positions[v].y(), rig.mesh.positions[v].z(), int(r.verdict[v]), int(rig.mesh.bone[v]),
+                     node_of_joint[rig.skin.joints[v][0]], r.truth_dominant[v], rig.mesh.normals[v].x(),
+                     rig.mesh.normals[v].y(), rig.mesh.normals[v].z());
       std::fclose(f);
     }
     if (std::getenv("SKELSEG_GROSS")) {  // diagnosis: the commonest gross errors
@@ -441,9 +443,9 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
   ASSERT_GE(cases, 8);
   std::printf("means over %d cases: dominant %.3f, gross %.3f, L1 %.3f\n", cases, sum_dominant / cases,
               sum_gross / cases, sum_l1 / cases);
-  EXPECT_GE(sum_dominant / cases, 0.766);
-  EXPECT_LE(sum_gross / cases, 0.056);
-  EXPECT_LE(sum_l1 / cases, 0.481);
+  EXPECT_GE(sum_dominant / cases, 0.772);
+  EXPECT_LE(sum_gross / cases, 0.050);
+  EXPECT_LE(sum_l1 / cases, 0.471);
   std::printf("with the default triangle budget: dominant %.3f, gross %.3f, L1 %.3f\n", budget.dominant / cases,
               budget.gross / cases, budget.l1 / cases);
   EXPECT_GE(budget.dominant / cases, sum_dominant / cases - 0.01);

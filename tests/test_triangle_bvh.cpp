@@ -1,5 +1,5 @@
 // The triangle hierarchy against brute force and closed forms: random triangle soups
-// (nearest hit and closest point agree with a plain loop over every triangle written
+// (nearest hit, closest point and closest facing point agree with a plain loop over every triangle written
 // here another way: plane intersection and signed areas, not Möller–Trumbore or
 // Ericson), a unit octahedron (entry and exit distances of a convex solid, closest points
 // on its faces and beyond its corners), max_distance pruning, zero-area and thin
@@ -216,6 +216,31 @@ TEST(TriangleBvh, ClosestPointAgreesWithBruteForceOnARandomSoup) {
     EXPECT_NEAR(c.distance, brute_force_distance(soup, p), 1e-9);
     EXPECT_NEAR(reference_distance_to_triangle(soup, c.triangle, p), c.distance, 1e-9);
   }
+}
+
+TEST(TriangleBvh, ClosestFacingPointAgreesWithBruteForceOverTheTrianglesFacingThatWay) {
+  const Soup soup = random_soup(300, 23);
+  const TriangleBvh bvh(soup.positions, soup.triangles);
+  std::mt19937 random(24);
+  int differs = 0;
+  for (int q = 0; q < 3000; ++q) {
+    const V3 p = uniform_in_box(random, 1.0);
+    const V3 facing = uniform_in_box(random, 1.0);
+    SCOPED_TRACE(::testing::Message() << "point " << q);
+    double best = kInf;
+    for (size_t t = 0; t < soup.triangles.size(); ++t) {
+      const auto& tri = soup.triangles[t];
+      const V3 n = (soup.positions[tri[1]] - soup.positions[tri[0]]).cross(soup.positions[tri[2]] - soup.positions[tri[0]]);
+      if (n.dot(facing) > 0 && n.norm() > 1e-12) best = std::min(best, reference_distance_to_triangle(soup, int(t), p));
+    }
+    const ClosestPoint c = bvh.closest_facing_point(p, facing);
+    ASSERT_GE(c.triangle, 0);
+    expect_consistent(bvh, c, p);
+    EXPECT_GT(bvh.face_normal(c.triangle).dot(facing), 0);
+    EXPECT_NEAR(c.distance, best, 1e-9);
+    differs += c.distance > bvh.closest_point(p).distance + 1e-9;
+  }
+  EXPECT_GT(differs, 300);  // the facing matters: often the closest triangle faces away
 }
 
 TEST(TriangleBvh, MaxDistanceOnlyFindsWhatIsWithinIt) {

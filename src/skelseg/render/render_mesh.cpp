@@ -15,6 +15,10 @@ namespace skelseg {
 RenderView front_view() { return {-Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY()}; }
 RenderView side_view() { return {-Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}; }
 RenderView top_view() { return {-Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitZ()}; }
+RenderView turned(const RenderView& view, double yaw) {
+  const Eigen::AngleAxisd turn(yaw, Eigen::Vector3d::UnitY());
+  return {turn * view.direction, turn * view.up};
+}
 
 namespace {
 

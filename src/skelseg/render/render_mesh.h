@@ -37,6 +37,9 @@ struct RenderView {
 RenderView front_view();  // from +Z looking along -Z: the toy's left on the image's right
 RenderView side_view();   // from +X (the toy's left side) looking along -X
 RenderView top_view();    // from above looking down; the toy's front towards the image's bottom
+// The view turned by yaw (radians) about +Y: for a toy whose front is (sin yaw, 0, cos
+// yaw) rather than +Z (skeleton/toy_facing_yaw.h).
+RenderView turned(const RenderView& view, double yaw);
 
 struct RenderOptions {
   int width = 480;   // pixels

@@ -12,6 +12,7 @@
 #include "skelseg/report/render_removed_voxels.h"
 #include "skelseg/report/render_test_poses.h"
 #include "skelseg/report/render_texture_views.h"
+#include "skelseg/skeleton/toy_facing_yaw.h"
 #include "skelseg/skeleton/register_skeleton_stages.h"
 #include "skelseg/skin/register_skin_stages.h"
 
@@ -63,6 +64,20 @@ StageResult figures_result(ReportFigures figures) {
   return StageResult{make_artifact(std::move(figures)), counts};
 }
 
+// The yaw that turns the report's model-frame views to the toy's front, from the nodes.
+double facing_yaw(const Skeleton3d& skeleton, const Eigen::Isometry3d& world_to_model) {
+  std::vector<Eigen::Vector3d> positions;
+  for (const SkeletonNode3d& n : skeleton.nodes) positions.push_back(world_to_model * n.position);
+  return toy_facing_yaw(skeleton.tree, positions);
+}
+
+double facing_yaw(const Rig& rig) {
+  SkeletonTree tree;
+  std::vector<Eigen::Vector3d> positions;
+  for (const RigJoint& j : rig.joints) tree.names.push_back(j.name), tree.parent.push_back(j.parent), positions.push_back(j.position);
+  return toy_facing_yaw(tree, positions);
+}
+
 ReportFigureOptions figure_options(const nlohmann::json& o) {
   JsonRef j(o, "config", "/report");
   ReportFigureOptions options;
@@ -79,32 +94,40 @@ void register_report_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "report_mesh_views";
-    s.version = 1;
+    s.version = 2;  // 2: the views turned to the toy's front
     s.options_section = "report";
     s.default_options = image_size;
-    s.inputs = {{"mesh", artifact_type<Mesh>()}, {"skeleton", artifact_type<Skeleton3d>(), "tree"}};
+    // Keyed on the nodes' names and positions (the legend, the facing), not their radii.
+    s.inputs = {{"mesh", artifact_type<Mesh>()},
+                {"skeleton", artifact_type<Skeleton3d>(), "nodes"},
+                {"frame", artifact_type<ModelFrame>()}};
     s.output_type = artifact_type<ReportFigures>();
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
-      return figures_result(
-          ReportFigures{{render_mesh_views(in.value<Mesh>("mesh"), in.value<Skeleton3d>("skeleton").tree, figure_options(o))}});
+      const Skeleton3d& skeleton = in.value<Skeleton3d>("skeleton");
+      ReportFigureOptions options = figure_options(o);
+      options.yaw = facing_yaw(skeleton, in.value<ModelFrame>("frame").world_to_model);
+      return figures_result(ReportFigures{{render_mesh_views(in.value<Mesh>("mesh"), skeleton.tree, options)}});
     };
     registry.add(std::move(s));
   }
   {
     Stage s;
     s.name = "report_removed_voxels";
-    s.version = 1;
+    s.version = 2;  // 2: the views turned to the toy's front
     s.options_section = "report";
     s.default_options = image_size;
     s.inputs = {{"mesh", artifact_type<Mesh>()},           {"clean", artifact_type<CleanVolume>()},
                 {"colors", artifact_type<SurfaceColors>()}, {"index", artifact_type<SolidIndex>()},
-                {"segment", artifact_type<Segmentation>()}, {"frame", artifact_type<ModelFrame>()}};
+                {"segment", artifact_type<Segmentation>()}, {"frame", artifact_type<ModelFrame>()},
+                {"skeleton", artifact_type<Skeleton3d>(), "nodes"}};  // the facing
     s.output_type = artifact_type<ReportFigures>();
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
+      const Eigen::Isometry3d& world_to_model = in.value<ModelFrame>("frame").world_to_model;
+      ReportFigureOptions options = figure_options(o);
+      options.yaw = facing_yaw(in.value<Skeleton3d>("skeleton"), world_to_model);
       return figures_result(ReportFigures{{render_removed_voxels(
           in.value<Mesh>("mesh"), in.value<CleanVolume>("clean"), in.value<SurfaceColors>("colors"),
-          in.value<SolidIndex>("index"), in.value<Segmentation>("segment"), in.value<ModelFrame>("frame").world_to_model,
-          figure_options(o))}});
+          in.value<SolidIndex>("index"), in.value<Segmentation>("segment"), world_to_model, options)}});
     };
     registry.add(std::move(s));
   }
@@ -128,13 +151,16 @@ void register_report_stages(StageRegistry& registry) {
   {
     Stage s;
     s.name = "report_test_poses";
-    s.version = 1;
+    s.version = 2;  // 2: the views turned to the toy's front
     s.options_section = "report";
     s.default_options = image_size;
     s.inputs = {{"rig", artifact_type<Rig>()}};
     s.output_type = artifact_type<ReportFigures>();
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
-      return figures_result(ReportFigures{{render_test_poses(in.value<Rig>("rig"), figure_options(o))}});
+      const Rig& rig = in.value<Rig>("rig");
+      ReportFigureOptions options = figure_options(o);
+      options.yaw = facing_yaw(rig);
+      return figures_result(ReportFigures{{render_test_poses(rig, options)}});
     };
     registry.add(std::move(s));
   }

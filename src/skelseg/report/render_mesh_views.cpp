@@ -47,7 +47,9 @@ ReportSection render_mesh_views(const Mesh& mesh, const SkeletonTree& tree, cons
   s.intro = std::to_string(mesh.positions.size()) + " vertices, " + std::to_string(mesh.triangles.size()) +
             " triangles, " + std::to_string(parts) + " closed part(s); model frame, +Y up.";
   const std::pair<const char*, RenderView> views[] = {
-      {"front", front_view()}, {"side (from the toy's left)", side_view()}, {"top", top_view()}};
+      {"front", turned(front_view(), options.yaw)},
+      {"side (from the toy's left)", turned(side_view(), options.yaw)},
+      {"top", turned(top_view(), options.yaw)}};
   s.figures.resize(std::size(views) + 1);
   tbb::parallel_for(size_t(0), std::size(views) + 1, [&](size_t k) {
     if (k == std::size(views)) {

@@ -69,10 +69,10 @@ ReportSection render_removed_voxels(const Mesh& mesh, const CleanVolume& clean, 
     const char* what;
   };
   const Layer layers[] = {
-      {"ground removed", &ground, {150, 100, 50}, side_view(), "observed surface at or below the ground cut"},
-      {"interior artefacts removed", &artefacts, {200, 0, 200}, front_view(),
+      {"ground removed", &ground, {150, 100, 50}, turned(side_view(), options.yaw), "observed surface at or below the ground cut"},
+      {"interior artefacts removed", &artefacts, {200, 0, 200}, turned(front_view(), options.yaw),
        "seen as free space by some frame, yet unreachable from outside: now solid"},
-      {"cuts", &cut, {230, 20, 20}, front_view(), "solid voxels on either side of a cut (bones 3+ apart)"}};
+      {"cuts", &cut, {230, 20, 20}, turned(front_view(), options.yaw), "solid voxels on either side of a cut (bones 3+ apart)"}};
   s.figures.resize(std::size(layers));
   auto draw = [&](size_t k, const MeshRender& base, const RenderOptions& o) {
     const Layer& l = layers[k];
@@ -87,7 +87,7 @@ ReportSection render_removed_voxels(const Mesh& mesh, const CleanVolume& clean, 
     draw(0, render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, layers[0].view, o), o);
   };
   auto front_layers = [&] {
-    const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, front_view(), render);
+    const MeshRender base = render_mesh(mesh.positions, mesh.triangles, grey, mesh.normals, layers[1].view, render);
     tbb::parallel_for(size_t(1), std::size(layers), [&](size_t k) { draw(k, base, render); });
   };
   tbb::parallel_invoke(ground_layer, front_layers);

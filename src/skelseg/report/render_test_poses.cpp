@@ -34,7 +34,7 @@ ReportSection render_test_poses(const Rig& rig, const ReportFigureOptions& optio
   o.fit_box = box;
   s.figures.resize(poses.size());
   tbb::parallel_for(size_t(0), poses.size(), [&](size_t i) {
-    MeshRender r = render_mesh(posed[i].positions, mesh.triangles, by_bone, posed[i].normals, front_view(), o);
+    MeshRender r = render_mesh(posed[i].positions, mesh.triangles, by_bone, posed[i].normals, turned(front_view(), options.yaw), o);
     const std::vector<Eigen::Isometry3d> m = joint_skinning_transforms(rig.joints, poses[i]);
     std::vector<LabelledPoint> joints;
     for (size_t j = 0; j < rig.joints.size(); ++j) {

@@ -12,6 +12,10 @@ struct ReportFigureOptions {
   int image_size = 480;   // px, width and height of each render
   int node_frames = 4;    // annotated colour frames shown (most clicks first)
   int frame_width = 640;  // px, colour frames are scaled down to at most this width
+  // radians about +Y: the model-frame views (front, side, top, the test poses) turn so
+  // that "front" shows the toy's front (skeleton/toy_facing_yaw.h). Set by the report's
+  // stages from the nodes, not a config option. Default 0: the model frame's +Z.
+  double yaw = 0;
 };
 
 // The model-frame box of a set of points (m), for fitting renders to it.

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "skelseg/skeleton/toy_facing_yaw.h"
+
 namespace skelseg {
 
 namespace {
@@ -23,11 +25,13 @@ int child_of(const std::vector<RigJoint>& joints, int parent) {
 
 Eigen::Vector3d horizontal(const Eigen::Vector3d& v) { return Eigen::Vector3d(v.x(), 0, v.z()); }
 
-// Forward = (left - right) x up, from a left/right joint pair; +Z when degenerate.
-Eigen::Vector3d forward_from(const RigJoint& left, const RigJoint& right) {
-  const Eigen::Vector3d lateral = horizontal(left.position - right.position);
-  if (lateral.norm() < 1e-9) return Eigen::Vector3d::UnitZ();
-  return lateral.normalized().cross(Eigen::Vector3d::UnitY()).normalized();
+// The toy's forward (skeleton/toy_facing_yaw.h): +Z when no left/right pair lies apart.
+Eigen::Vector3d toy_forward(const std::vector<RigJoint>& joints) {
+  SkeletonTree tree;
+  std::vector<Eigen::Vector3d> positions;
+  for (const RigJoint& j : joints) tree.names.push_back(j.name), tree.parent.push_back(j.parent), positions.push_back(j.position);
+  const double yaw = toy_facing_yaw(tree, positions);
+  return Eigen::Vector3d(std::sin(yaw), 0, std::cos(yaw));
 }
 
 // Raise the bone joint -> its child onto up + 0.35 outward.
@@ -64,7 +68,7 @@ std::vector<RigPose> named_poses(const std::vector<RigJoint>& joints) {
                                     {"fl_shoulder", "fr_shoulder"}}) {
     const int j = find_joint(joints, limb), o = find_joint(joints, other);
     if (j < 0 || o < 0 || child_of(joints, j) < 0) continue;
-    const Eigen::Vector3d forward = forward_from(joints[j], joints[o]);
+    const Eigen::Vector3d forward = toy_forward(joints);
     const Eigen::Vector3d lateral = Eigen::Vector3d::UnitY().cross(forward);  // = left
     // A positive turn about `lateral` takes up towards forward; we take down towards forward.
     RigPose pose = rest;

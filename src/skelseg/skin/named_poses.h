@@ -8,8 +8,8 @@
 //                  offset from its parent), whatever the rest pose.
 //   "leg_lifted"   humanoid l_hip (hip -> knee) or else quadruped fl_shoulder (shoulder ->
 //                  elbow): the limb swung forward and up by 70 degrees about the lateral
-//                  axis. Forward = (left - right) x up, left/right = the l_/r_ (fl_/fr_)
-//                  pair's positions: the toy's own left, as the annotator named it.
+//                  axis. Forward: the toy's front from its left/right node pairs
+//                  (skeleton/toy_facing_yaw.h), as the annotator named them.
 //   "head_turned"  neck, when it has a child named head: 50 degrees about up (to the
 //                  toy's left). On the humanoid the neck joint also owns the shoulder
 //                  bones (a joint moves the bones leaving it), so l_/r_shoulder get the

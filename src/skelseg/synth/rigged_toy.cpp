@@ -79,8 +79,8 @@ bool RiggedToy::seen_from_outside(const Eigen::Vector3d& p, int triangle) const 
   return false;
 }
 
-ClosestPoint RiggedToy::closest_outer_point(const Eigen::Vector3d& p) const {
-  ClosestPoint c = outer_bvh.closest_point(p);
+ClosestPoint RiggedToy::closest_outer_point(const Eigen::Vector3d& p, const Eigen::Vector3d* facing) const {
+  ClosestPoint c = facing ? outer_bvh.closest_facing_point(p, *facing) : outer_bvh.closest_point(p);
   if (c.triangle >= 0) c.triangle = outer_triangles[size_t(c.triangle)];
   return c;
 }

@@ -75,8 +75,9 @@ struct RiggedToy {
   // Whether the point p of `triangle` is seen from outside: one of 26 directions (the
   // axes, face and corner diagonals), cast from just off the face, leaves the character.
   bool seen_from_outside(const Eigen::Vector3d& p, int triangle) const;
-  // The closest point of the outer surface (triangle: index into triangles, -1 none).
-  ClosestPoint closest_outer_point(const Eigen::Vector3d& p) const;
+  // The closest point of the outer surface (triangle: index into triangles, -1 none);
+  // with `facing`, of the outer triangles whose front faces that way only.
+  ClosestPoint closest_outer_point(const Eigen::Vector3d& p, const Eigen::Vector3d* facing = nullptr) const;
   // Builds outer_bvh and outer_triangles from positions, triangles and outer.
   void index_outer_surface();
   // The node weights at a point of a triangle (barycentric weights of its corners).

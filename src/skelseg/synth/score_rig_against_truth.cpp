@@ -53,6 +53,15 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
   const size_t nv = positions.size();
   std::vector<int> truth_node(nv, -1);
   std::vector<uint8_t> verdict(nv, 0);
+  // Area-weighted vertex normals: the way each vertex's own surface faces.
+  std::vector<Eigen::Vector3d> facing(nv, Eigen::Vector3d::Zero());
+  for (const auto& tri : triangles) {
+    for (int c : tri)
+      if (c < 0 || size_t(c) >= nv) throw InternalError("score_rig_against_truth: a triangle index out of range");
+    const Eigen::Vector3d n = (positions[size_t(tri[1])] - positions[size_t(tri[0])])
+                                  .cross(positions[size_t(tri[2])] - positions[size_t(tri[0])]);
+    for (int c : tri) facing[size_t(c)] += n;
+  }
 
   const VertexTally tally = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, nv, 256), VertexTally{},
@@ -60,7 +69,12 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
         std::vector<float> mine(static_cast<size_t>(n_nodes));
         for (size_t v = r.begin(); v < r.end(); ++v) {
           double distance = 0;
-          const std::vector<float> want = truth.weights_at(positions[v], &distance);
+          std::vector<float> want = truth.weights_at(positions[v], &distance);
+          if (o.facing_slack >= 0 && facing[v].squaredNorm() > 0) {
+            double facing_distance = 0;
+            std::vector<float> facing_want = truth.weights_at(positions[v], &facing_distance, &facing[v]);
+            if (facing_distance <= distance + o.facing_slack) want = std::move(facing_want), distance = facing_distance;
+          }
           const int want_node = int(std::max_element(want.begin(), want.end()) - want.begin());
           truth_node[v] = want_node;
           if (distance > o.max_truth_distance) {
@@ -117,8 +131,6 @@ RigScores score_rig_against_truth(const Truth& truth, const std::vector<Eigen::V
   };
   s.triangles = int64_t(triangles.size());
   for (const auto& tri : triangles) {
-    for (int c : tri)
-      if (c < 0 || size_t(c) >= nv) throw InternalError("score_rig_against_truth: a triangle index out of range");
     const int a = truth_node[size_t(tri[0])], b = truth_node[size_t(tri[1])], c = truth_node[size_t(tri[2])];
     s.cross_part_triangles += !(is_natural(a, b) && is_natural(b, c) && is_natural(a, c));
   }

@@ -11,7 +11,8 @@
 //      off_surface_distance, where the scan did not see the surface: a quadruped's belly
 //      seen from above only):
 //   - dominant accuracy: the vertex's heaviest node is the heaviest node of the truth
-//     weights at the closest truth surface point (barycentric);
+//     weights at the closest truth surface point facing the vertex's way (barycentric;
+//     RigScoreOptions::facing_slack);
 //   - gross errors: the heaviest node is `gross_hops` or more tree hops away from every
 //     node the artist gives `gross_min_weight` or more there (a limb handed across a
 //     contact, not a boundary placed differently between neighbours);
@@ -46,6 +47,14 @@ struct RigScoreOptions {
   double gross_min_weight = 0.1;     // an artist weight that counts as "the artist gives it"
   int gross_hops = 2;                // tree hops (node to node) that make an error gross
   double coverage_distance = 0.005;  // m
+  // m: a vertex's truth is read at the closest outer truth point facing the vertex's own
+  // way (its area-weighted normal within 90 degrees of the truth face's), unless that
+  // point is farther than the closest of any facing by more than this; < 0 ignores the
+  // facing. Default 5 mm (off_surface_distance). Why: where the pose pressed a forearm
+  // onto a belly, the forearm's underside and the belly's skin lie a voxel apart, and a
+  // cut mesh has a sheet on each side; the closest point alone is a coin toss between
+  // them, the facing tells which surface the sheet is.
+  double facing_slack = 0.005;
 };
 
 struct RigScores {

@@ -464,6 +464,16 @@ bool TriangleBvh::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
 }
 
 ClosestPoint TriangleBvh::closest_point(const Eigen::Vector3d& p, double max_distance) const {
+  return closest_point_among(p, max_distance, nullptr);
+}
+
+ClosestPoint TriangleBvh::closest_facing_point(const Eigen::Vector3d& p, const Eigen::Vector3d& facing,
+                                               double max_distance) const {
+  return closest_point_among(p, max_distance, &facing);
+}
+
+ClosestPoint TriangleBvh::closest_point_among(const Eigen::Vector3d& p, double max_distance,
+                                              const Eigen::Vector3d* facing) const {
   ClosestPoint result;
   result.distance = kInf;
   if (nodes_.empty() || !(max_distance >= 0)) return result;
@@ -487,6 +497,7 @@ ClosestPoint TriangleBvh::closest_point(const Eigen::Vector3d& p, double max_dis
     if (node.count > 0) {
       for (int32_t i = node.offset; i < node.offset + node.count; ++i) {
         const LeafTriangle& tri = corners_[i];
+        if (facing && !(tri.normal.dot(*facing) > 0)) continue;
         V3 weights;
         const V3 q = tri.flat ? closest_on_flat_triangle(tri.a, tri.b, tri.c, p, &weights)
                               : closest_on_triangle(tri.a, tri.b, tri.c, tri.normal, p, &weights);

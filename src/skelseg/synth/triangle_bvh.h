@@ -18,7 +18,9 @@
 //      with distance <= max_distance are looked for, and triangle is -1 (point and
 //      barycentric zero, distance +infinity) when there is none or the mesh is empty.
 //      Of triangles exactly as close (a shared corner), one with area wins over a
-//      zero-area one, whose face_normal would be zero.
+//      zero-area one, whose face_normal would be zero. closest_facing_point: the same
+//      among the triangles whose front (CCW) faces a given direction; two sheets a voxel
+//      apart (a forearm's underside lying on a belly's skin) face opposite ways.
 // How: boxes split by a binned surface-area heuristic on the longest axis of the
 //      centroids (median split below a depth, so the depth stays bounded), leaves of at
 //      most four triangles, one flat depth-first node array; queries walk it with a
@@ -61,6 +63,10 @@ class TriangleBvh {
 
   ClosestPoint closest_point(const Eigen::Vector3d& p,
                              double max_distance = std::numeric_limits<double>::infinity()) const;
+  // The same over the triangles facing `facing`'s way only: face_normal . facing > 0 (CCW
+  // winding is the front; zero-area triangles never qualify).
+  ClosestPoint closest_facing_point(const Eigen::Vector3d& p, const Eigen::Vector3d& facing,
+                                    double max_distance = std::numeric_limits<double>::infinity()) const;
 
   const std::vector<Eigen::Vector3d>& positions() const { return positions_; }
   const std::vector<std::array<int32_t, 3>>& triangles() const { return triangles_; }
@@ -69,6 +75,7 @@ class TriangleBvh {
   Eigen::Vector3d face_normal(int triangle) const;
 
  private:
+  ClosestPoint closest_point_among(const Eigen::Vector3d& p, double max_distance, const Eigen::Vector3d* facing) const;
   struct Node {
     double lo[3], hi[3];  // box of everything below, m
     int32_t offset;       // leaf: first slot in corners_; inner: the right child (left is next)

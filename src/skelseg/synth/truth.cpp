@@ -55,9 +55,12 @@ double Truth::distance_to_slab(const Eigen::Vector3d& p_world) const {
   return slab_sdf(model, world_to_model * p_world);
 }
 
-std::vector<float> Truth::weights_at(const Eigen::Vector3d& p_world, double* distance) const {
+std::vector<float> Truth::weights_at(const Eigen::Vector3d& p_world, double* distance,
+                                     const Eigen::Vector3d* facing_world) const {
   if (!model.rigged) throw InternalError("Truth::weights_at: the truth of a procedural toy has no weights");
-  const ClosestPoint c = model.rigged->closest_outer_point(world_to_model * p_world);
+  const Eigen::Vector3d facing = facing_world ? Eigen::Vector3d(world_to_model.linear() * *facing_world)
+                                              : Eigen::Vector3d::Zero();
+  const ClosestPoint c = model.rigged->closest_outer_point(world_to_model * p_world, facing_world ? &facing : nullptr);
   if (distance) *distance = c.distance;
   return model.rigged->weights_at(c.triangle, c.barycentric);
 }

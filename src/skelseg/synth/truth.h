@@ -55,8 +55,10 @@ struct Truth {
   bool is_rigged() const { return model.rigged != nullptr; }
   // A rigged character: the artist's node weights (template order, summing to 1) at the
   // outer truth surface point closest to p_world (barycentric on its triangle), and the
-  // distance to it (m). An InternalError for a procedural toy.
-  std::vector<float> weights_at(const Eigen::Vector3d& p_world, double* distance = nullptr) const;
+  // distance to it (m). With facing_world (a direction, world), the closest of the outer
+  // triangles whose front faces that way. An InternalError for a procedural toy.
+  std::vector<float> weights_at(const Eigen::Vector3d& p_world, double* distance = nullptr,
+                                const Eigen::Vector3d* facing_world = nullptr) const;
 
   // Signed distance (m) from a world point to the toy's surface (slab excluded):
   // exact outside, inside never deeper than the truth.
