@@ -55,6 +55,15 @@ file(READ ${CMAKE_SOURCE_DIR}/pipelines/scan_to_rig.json SKELSEG_PIPELINE_SCAN_T
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/pipelines/scan_to_rig.json)
 configure_file(${CMAKE_SOURCE_DIR}/src/skelseg/job/builtin_pipelines.cpp.in
   ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp @ONLY)
+# The annotate page (web/annotate/) is plain files compiled into the binary.
+foreach(web_file index.html annotate.js annotate.css)
+  string(TOUPPER "${web_file}" web_var)
+  string(REPLACE "." "_" web_var "${web_var}")
+  file(READ ${CMAKE_SOURCE_DIR}/web/annotate/${web_file} SKELSEG_WEB_${web_var})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/web/annotate/${web_file})
+endforeach()
+configure_file(${CMAKE_SOURCE_DIR}/src/skelseg/annotate/annotate_web_files.cpp.in
+  ${CMAKE_BINARY_DIR}/generated/annotate_web_files.cpp @ONLY)
 # Each stage's code identity, in its cache key (pipeline/stage_code_digest.h): regenerated
 # when any library source changes, rewritten only when a digest does.
 file(GLOB_RECURSE SKELSEG_LIB_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/skelseg/*.h)
@@ -65,6 +74,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/stage_code_digests.cpp
   DEPENDS ${SKELSEG_LIB_SOURCES} ${SKELSEG_LIB_HEADERS} ${CMAKE_SOURCE_DIR}/cmake/stage_code_digests.cmake
   COMMENT "Stage code digests" VERBATIM)
 add_library(libskelseg STATIC ${SKELSEG_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/builtin_pipelines.cpp
+  ${CMAKE_BINARY_DIR}/generated/annotate_web_files.cpp
   ${CMAKE_BINARY_DIR}/generated/stage_code_digests.cpp)
 set_target_properties(libskelseg PROPERTIES OUTPUT_NAME skelseg)
 target_include_directories(libskelseg PUBLIC ${CMAKE_SOURCE_DIR}/src)

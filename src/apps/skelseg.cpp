@@ -12,6 +12,7 @@
 
 #include "skelseg/capture/capture_scan.h"
 #include "skelseg/capture/read_marker_board.h"
+#include "add_annotate_command.h"
 #include "add_farm_commands.h"
 #include "add_regress_command.h"
 #include "unknown_words.h"
@@ -332,6 +333,7 @@ int main(int argc, char** argv) {
   add_config(app, &result);
   add_farm_commands(app, &result, guarded);
   add_regress_command(app, &result, guarded);
+  add_annotate_command(app, &result, guarded);
 
   if (const std::string unknown = unknown_words(app, argc, argv, "skelseg"); !unknown.empty()) {
     std::cerr << unknown << "\nRun with --help for more information.\n";

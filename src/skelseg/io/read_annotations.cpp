@@ -36,26 +36,6 @@ std::string quoted_list(const std::vector<std::string>& names) {
   return out;
 }
 
-Click read_click(const JsonRef& j) {
-  j.only_keys({"frame", "pixel"});
-  Click c;
-  c.frame = static_cast<int>(j["frame"].integer_in(0, INT_MAX));
-  c.pixel = j["pixel"].vec2();
-  c.source = j.where();
-  return c;
-}
-
-std::vector<Click> read_clicks(const JsonRef& j, size_t at_least, const char* why) {
-  if (!j.is_array()) j.fail("expected an array of clicks, got " + describe_json(j.value()));
-  if (j.size() < at_least) {
-    j.fail("expected " + std::to_string(at_least) + " or more clicks (" + why + "), got " +
-           std::to_string(j.size()));
-  }
-  std::vector<Click> clicks;
-  for (size_t i = 0; i < j.size(); ++i) clicks.push_back(read_click(j[i]));
-  return clicks;
-}
-
 GroundAnnotation read_ground(const JsonRef& j) {
   j.only_keys({"clicks", "points", "plane"});
   std::vector<std::string> given;
@@ -147,6 +127,31 @@ SkeletonTree read_inline_tree(const JsonRef& j) {
 }
 
 }  // namespace
+
+namespace {
+
+Click read_click(const JsonRef& j) {
+  j.only_keys({"frame", "pixel"});
+  Click c;
+  c.frame = static_cast<int>(j["frame"].integer_in(0, INT_MAX));
+  c.pixel = j["pixel"].vec2();
+  c.source = j.where();
+  return c;
+}
+
+}  // namespace
+
+std::vector<Click> read_clicks(const JsonRef& j, size_t at_least, const char* why) {
+  if (!j.is_array()) j.fail("expected an array of clicks, got " + describe_json(j.value()));
+  if (j.size() < at_least) {
+    j.fail("expected " + std::to_string(at_least) + " or more clicks (" + why + "), got " +
+           std::to_string(j.size()));
+  }
+  std::vector<Click> clicks;
+  for (size_t i = 0; i < j.size(); ++i) clicks.push_back(read_click(j[i]));
+  return clicks;
+}
+
 
 Annotations read_annotations(const std::filesystem::path& file) {
   nlohmann::json doc = read_json_file(file);

@@ -28,11 +28,17 @@
 #include <filesystem>
 
 #include "skelseg/core/annotations.h"
+#include "skelseg/core/json_reader.h"
 #include "skelseg/core/scan.h"
 
 namespace skelseg {
 
 Annotations read_annotations(const std::filesystem::path& file);
+
+// A list of clicks ({"frame": F, "pixel": [x, y]}, nothing else) of at least `at_least`
+// (else an InputError at j saying `why`), as read_annotations reads them: for readers of
+// partial annotations (the annotate page's requests).
+std::vector<Click> read_clicks(const JsonRef& j, size_t at_least, const char* why);
 
 void check_annotations_against_scan(const Annotations& annotations, const Scan& scan);
 
