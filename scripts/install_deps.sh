@@ -65,4 +65,14 @@ if [ "${SKELSEG_NO_TOOLS:-0}" != "1" ]; then
   else
     "$three_dir/install.sh"
   fi
+  # chrome-remote-interface, with which the annotate page's browser test drives chromium
+  # (tools/annotate_browser).
+  cri_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/annotate_browser"
+  want_cri="$(node -p "require('$cri_dir/package-lock.json').packages['node_modules/chrome-remote-interface'].version")"
+  have_cri="$(node -p "try { require('$cri_dir/node_modules/chrome-remote-interface/package.json').version } catch (e) { '' }")"
+  if [ "$have_cri" = "$want_cri" ]; then
+    echo "install_deps: chrome-remote-interface $have_cri present"
+  else
+    "$cri_dir/install.sh"
+  fi
 fi

@@ -20,6 +20,7 @@ const state = {
   runErrors: {},        // name -> the last run's error text for that node
   lastRun: null,        // the last finished run (status.last)
   liveTimer: null,
+  busy: 0,              // changes whose answers are not all drawn yet
 };
 
 const $ = (id) => document.getElementById(id);
@@ -303,13 +304,18 @@ function sizeCanvas() {
 // ---- actions -------------------------------------------------------------------------
 
 async function changed(geometry, which) {
-  if (geometry) {
-    if (which === 'ground') await solveGround();
-    else if (which) await solveNode(which);
-    else await solveAll();
+  ++state.busy;  // tests wait for 0: every answer drawn
+  try {
+    if (geometry) {
+      if (which === 'ground') await solveGround();
+      else if (which) await solveNode(which);
+      else await solveAll();
+    }
+    renderTargets();
+    draw();
+  } finally {
+    --state.busy;
   }
-  renderTargets();
-  draw();
   if ($('live').checked && allPlaced()) {
     clearTimeout(state.liveTimer);
     state.liveTimer = setTimeout(run, 500);
@@ -320,7 +326,7 @@ function onCanvasClick(e) {
   if (e.button !== 0) return;
   const rect = $('overlay').getBoundingClientRect();
   const x = (e.clientX - rect.left) / state.zoom - 0.5, y = (e.clientY - rect.top) / state.zoom - 0.5;
-  const click = { frame: state.frame, pixel: [Math.round(x * 100) / 100, Math.round(y * 100) / 100] };
+  const click = { frame: state.frame, pixel: [Math.round(x * 1000) / 1000, Math.round(y * 1000) / 1000] };
   remember();
   if (state.selected === 'ground') {
     state.ground.push(click);
@@ -388,8 +394,8 @@ async function start() {
   const r = await api('GET', '/api/scan');
   state.scan = r.json;
   $('scan-name').textContent = state.scan.name + ' (' + state.scan.frames + ' frames)';
-  // 2x when the window has room for the frame at twice its size beside the lists.
-  state.zoom = window.innerWidth - 600 >= 2 * state.scan.color.width ? 2 : 1;
+  // The largest of 1x-4x that leaves room for the lists beside the frame.
+  state.zoom = Math.max(1, Math.min(4, Math.floor((window.innerWidth - 600) / state.scan.color.width)));
   $('zoom').value = String(state.zoom);
   const select = $('template');
   for (const name of Object.keys(state.scan.templates)) {
@@ -419,7 +425,8 @@ async function start() {
     box.appendChild(n);
     strip.appendChild(box);
   }
-  $('overlay').addEventListener('mousedown', onCanvasClick);
+  // Pointer events carry fractional positions (mouse events are whole CSS pixels).
+  $('overlay').addEventListener('pointerdown', onCanvasClick);
   $('undo').addEventListener('click', undo);
   $('save').addEventListener('click', save);
   $('run').addEventListener('click', run);

@@ -267,13 +267,25 @@ HttpReply image_reply(AnnotateSession& session, const std::string& kind, long fr
   return {200, "image/jpeg", std::move(bytes)};
 }
 
-HttpReply result_reply(const AnnotateSession& session) {
-  const fs::path report = session.settings.out / "result" / "report.html";
-  std::ifstream in(report, std::ios::binary);
-  if (!in) return error_reply(404, "", "", "no live run has finished yet");
+// A file of the last live run's result folder by its bare name (the report's links:
+// report.html, NAME.glb, NAME.fbx, report.json): no folders, no hidden names, regular
+// files only (a symlink is not followed).
+HttpReply result_reply(const AnnotateSession& session, const std::string& name) {
+  if (name.empty() || name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name[0] == '.')
+    return error_reply(404, "", "", "no such result file: " + name);
+  const fs::path file = session.settings.out / "result" / name;
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(file, ec)))
+    return error_reply(404, "", "", name == "report.html" ? "no live run has finished yet" : "no such result file: " + name);
+  std::ifstream in(file, std::ios::binary);
   std::ostringstream bytes;
   bytes << in.rdbuf();
-  return {200, "text/html; charset=utf-8", bytes.str()};
+  const std::string ext = file.extension().string();
+  const std::string type = ext == ".html" ? "text/html; charset=utf-8"
+                           : ext == ".json" ? "application/json"
+                           : ext == ".glb" ? "model/gltf-binary"
+                                           : "application/octet-stream";
+  return {200, type, bytes.str()};
 }
 
 }  // namespace
@@ -292,7 +304,7 @@ HttpReply answer_annotate_request(AnnotateSession& session, const HttpRequest& r
     }
     if (path == "/api/scan") return get ? scan_reply(session) : wrong_method("GET");
     if (path == "/api/status") return get ? status_reply(session) : wrong_method("GET");
-    if (path == "/api/result/report.html") return get ? result_reply(session) : wrong_method("GET");
+    if (path.compare(0, 12, "/api/result/") == 0) return get ? result_reply(session, path.substr(12)) : wrong_method("GET");
     for (const char* kind : {"frame", "thumb"}) {
       const std::string prefix = std::string("/api/") + kind + "/";
       if (path.compare(0, prefix.size(), prefix) != 0) continue;

@@ -16,7 +16,8 @@
 //   POST /api/run     annotations          queued for the live run (a newer request replaces
 //                                          a pending one); 202
 //   GET  /api/status                       the live run's state and its last result
-//   GET  /api/result/report.html           the last successful live run's report
+//   GET  /api/result/NAME                  a file of the last live run's result folder
+//                                          (report.html and the files it links to)
 // Bad input is a 400 whose JSON body {"error": {"file", "field", "message", "text"}} says
 // what and where, in the words `skelseg run` uses; an unknown path 404; a known path with
 // the wrong method 405. Never a partial write: a rejected save leaves the file as it was.
