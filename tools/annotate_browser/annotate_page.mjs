@@ -23,20 +23,25 @@ if (!url || !annotationsFile || !outDir) {
 const annotations = JSON.parse(readFileSync(annotationsFile, 'utf8'));
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// Chromium on a port it picks (--remote-debugging-port=0), read from its "DevTools
+// listening on ws://127.0.0.1:PORT/..." line: no port of ours can collide.
 async function startChromium() {
   const profile = mkdtempSync(join(tmpdir(), 'skelseg-annotate-chromium-'));
-  const port = 9300 + (process.pid % 500);
   const chromium = spawn('chromium', ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
     '--disable-background-networking', '--disable-component-update', '--disable-sync',
-    `--remote-debugging-port=${port}`, `--user-data-dir=${profile}`, '--window-size=1400,1000', 'about:blank'],
+    '--remote-debugging-port=0', `--user-data-dir=${profile}`, '--window-size=1400,1000', 'about:blank'],
   { stdio: ['ignore', 'ignore', 'pipe'] });
   let log = '';
   chromium.stderr.on('data', (d) => { log += d; });
-  for (let i = 0; i < 100; ++i) {
-    try {
-      const targets = await CDP.List({ port });
-      if (targets.some((t) => t.type === 'page')) return { chromium, port, profile, log: () => log };
-    } catch (e) { /* not up yet */ }
+  for (let i = 0; i < 200; ++i) {
+    const m = /DevTools listening on ws:\/\/[^:]+:(\d+)\//.exec(log);
+    if (m) {
+      const port = Number(m[1]);
+      try {
+        const targets = await CDP.List({ port });
+        if (targets.some((t) => t.type === 'page')) return { chromium, port, profile, log: () => log };
+      } catch (e) { /* not up yet */ }
+    }
     await sleep(100);
   }
   chromium.kill('SIGKILL');
