@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Runs the benchmarks: skelseg and its peers side by side on the same inputs, in one
 # run, and prints ratios (the machine is shared and noisy: absolute times drift, ratios
-# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh] [export] [rerun] [rig]
+# from one run are what we compare). Usage: bash bench/run.sh [fusion] [cleanup] [distance] [mesh] [export] [texture] [rerun] [annotate] [rig]
 # Results are printed as JSON lines and a summary; copy the summary into bench/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${SKELSEG_BUILD_DIR:-build}
 cases=("$@")
 totals=()
-[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export texture rerun rig)
+[ ${#cases[@]} -gt 0 ] || cases=(fusion cleanup distance mesh export texture rerun annotate rig)
 bash scripts/install_deps.sh >/dev/null
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" --parallel "$(nproc)" >/dev/null
@@ -44,6 +44,12 @@ PY
       # I/O floor of the edit's fsynced writes; no peer (the paper's prototype took 10-20 s
       # per edit).
       "$build/bench_rerun_edit" 1.55 2 "$work/rerun"
+      ;;
+    annotate)
+      # The annotate page (issue 25 item 6: the page within 1 s on 48 frames, a radius
+      # change's result within 1 s end to end on the 265k-voxel toy), over HTTP against the
+      # server in process; no peer.
+      "$build/bench_annotate" "$work/annotate" 2
       ;;
     export)
       # Both formats for a 50k-vertex, 18-joint rig; no peer (issue 5 item 7: < 100 ms).

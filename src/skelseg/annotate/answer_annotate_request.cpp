@@ -270,6 +270,14 @@ HttpReply image_reply(AnnotateSession& session, const std::string& kind, long fr
 // A file of the last live run's result folder by its bare name (the report's links:
 // report.html, NAME.glb, NAME.fbx, report.json): no folders, no hidden names, regular
 // files only (a symlink is not followed).
+}  // namespace
+
+void cache_thumbnail(AnnotateSession& session, size_t frame) {
+  if (!session.scan.frames.at(frame).color.empty()) image_reply(session, "thumb", long(frame));
+}
+
+namespace {
+
 HttpReply result_reply(const AnnotateSession& session, const std::string& name) {
   if (name.empty() || name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name[0] == '.')
     return error_reply(404, "", "", "no such result file: " + name);

@@ -30,4 +30,8 @@ namespace skelseg {
 
 HttpReply answer_annotate_request(AnnotateSession& session, const HttpRequest& request);
 
+// Encodes frame `frame`'s thumbnail into the session's image cache (what GET
+// /api/thumb/N serves), unless it is there: the server makes them all at startup.
+void cache_thumbnail(AnnotateSession& session, size_t frame);
+
 }  // namespace skelseg

@@ -4,6 +4,8 @@
 #include <signal.h>
 #include <stdlib.h>
 
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 #include <thread>
 
@@ -14,6 +16,7 @@
 #include "skelseg/core/log.h"
 #include "skelseg/io/read_annotations.h"
 #include "skelseg/io/read_scan.h"
+#include "skelseg/io/write_file_atomically.h"
 #include "skelseg/service/http_listener.h"
 
 namespace skelseg {
@@ -59,6 +62,17 @@ int run_annotate_server(AnnotateServerOptions options, const std::atomic<bool>& 
   }
   make_folder(s.out, "--out");
   if (s.cache) make_folder(*s.cache, "--cache");
+  // The live runs' options: the given config with no texture bake and the report's texture
+  // section from one frame (a preview of the rig; `skelseg run` on the saved file makes
+  // the asset): a radius edit's result comes back in about a second, not three.
+  {
+    nlohmann::json live = s.config ? read_json_file(*s.config) : nlohmann::json{{"format", "skelseg-config/1"}};
+    if (!live.is_object()) throw InputError(s.config->string(), "", "expected a config object");
+    live.merge_patch({{"texture", {{"enabled", false}}}, {"report", {{"texture_frames", 1}}}});
+    const fs::path file = s.out / "live-config.json";
+    write_file_atomically(file.string(), live.dump(2) + "\n");
+    s.config = file;
+  }
   session.settings = s;
 
   const int fd = open_http_listener(options.listen);
@@ -66,6 +80,20 @@ int run_annotate_server(AnnotateServerOptions options, const std::atomic<bool>& 
     int fd;
     ~Close() { close_http_listener(fd); }
   } close{fd};
+  // Thumbnails for the frame strip, made once, in the background, before the page asks.
+  // Joined on every way out (an exception past here included).
+  struct Joined {
+    std::thread t;
+    ~Joined() {
+      if (t.joinable()) t.join();
+    }
+  } thumbnails{std::thread([&session] {
+    try {
+      tbb::parallel_for(size_t(0), session.scan.frames.size(), [&](size_t f) { cache_thumbnail(session, f); });
+    } catch (const std::exception& e) {
+      log_warn("annotate_thumbnails", std::string("thumbnails not made ahead: ") + e.what());
+    }
+  })};
   const int port = bound_port(fd);
   const std::string address = options.listen.substr(0, options.listen.rfind(':')) + ":" + std::to_string(port);
   log_info("annotate_listening", "annotate page at http://" + address + "/",
