@@ -8,7 +8,8 @@
 // the harmonic weights (skin.method "harmonic", the default): the bones' cores, the depth
 // conductance, the solve, the radius prior, the skinning that reads them, and their sum
 // over the 17 distance fields' time (the fields are the step the harmonic weights sit
-// beside in the DAG).
+// beside in the DAG); the solve also started from 0 (HarmonicOptions::coarse_start off)
+// with its iterations and the largest weight difference between the two.
 // Prints one JSON line. With an output folder it writes the renders as PNG files.
 // Usage: bench_skin_weights [resolution=128] [threads=2] [repeats=5] [out_dir]
 // (128^3 gives ~44k vertices, 136^3 ~50k.)
@@ -125,6 +126,20 @@ int main(int argc, char** argv) {
   const double conductance_ms = best_ms(repeats, [&] { conductance = depth_conductance(index, kDefaultDepthExponent); });
   HarmonicWeights harmonic;
   const double solve_ms = best_ms(repeats, [&] { harmonic = harmonic_bone_weights(index, cores, conductance); });
+  // The same solve started from 0 (no coarse start), and how far its weights lie from
+  // the default's.
+  HarmonicOptions from_zero;
+  from_zero.coarse_start = false;
+  HarmonicWeights flat;
+  const double solve_from_zero_ms =
+      best_ms(repeats, [&] { flat = harmonic_bone_weights(index, cores, conductance, {}, from_zero); });
+  double start_difference = 0;
+  for (size_t b = 0; b < flat.weight.size(); ++b)
+    for (size_t v = 0; v < flat.weight[b].size(); ++v)
+      start_difference = std::max(start_difference, double(std::abs(flat.weight[b][v] - harmonic.weight[b][v])));
+  const int iterations_from_zero = *std::max_element(flat.iterations.begin(), flat.iterations.end());
+  const int coarse_iterations =
+      harmonic.coarse_iterations.empty() ? 0 : *std::max_element(harmonic.coarse_iterations.begin(), harmonic.coarse_iterations.end());
   std::vector<BoneShape> judged;
   for (const BoneShape& sh : shapes) judged.push_back(judged_bone_shape(sh));
   std::vector<std::vector<float>> weighed;
@@ -171,11 +186,14 @@ int main(int argc, char** argv) {
               "\"vertices\": %zu, \"triangles\": %zu, \"fields_ms\": %.1f, \"boundary_mesh_ms\": %.1f, \"skin_ms\": %.2f, "
               "\"skin_one_task_ms\": %.2f, \"pose_ms\": %.2f, \"poses\": %zu, \"render_ms_per_view\": %.2f, "
               "\"png_ms_per_image\": %.2f, \"png_bytes_total\": %zu, \"harmonic\": {\"cores_ms\": %.1f, "
-              "\"conductance_ms\": %.1f, \"solve_ms\": %.1f, \"iterations\": %d, \"radius_prior_ms\": %.1f, "
+              "\"conductance_ms\": %.1f, \"solve_ms\": %.1f, \"iterations\": %d, \"coarse_iterations\": %d, "
+              "\"solve_from_zero_ms\": %.1f, \"iterations_from_zero\": %d, \"max_weight_difference\": %.2g, "
+              "\"radius_prior_ms\": %.1f, "
               "\"skin_ms\": %.2f, \"total_over_fields\": %.2f}}\n",
               res, threads, index.size(), bones.size(), rig.mesh.vertex_count(), rig.mesh.triangles.size(),
               fields_ms, mesh_ms, skin_ms, skin_1task_ms, pose_ms, poses.size(), render_ms, png_ms, png_bytes, cores_ms,
-              conductance_ms, solve_ms, iterations, prior_ms, skin_harmonic_ms,
+              conductance_ms, solve_ms, iterations, coarse_iterations, solve_from_zero_ms, iterations_from_zero,
+              start_difference, prior_ms, skin_harmonic_ms,
               (cores_ms + conductance_ms + solve_ms + prior_ms) / fields_ms);
   return 0;
 }

@@ -118,6 +118,49 @@ TEST(HarmonicBoneWeights, ACutFaceInsulatesAndAnUnseededPieceIsUnreached) {
   }
 }
 
+TEST(HarmonicBoneWeights, TheCoarseStartMeetsTheToleranceSoonerAcrossACut) {
+  // A 24 x 24 x 6 slab seeded at x = 0 and x = 23, cut between x = 12 and 13 except for
+  // y >= 18 (the way round): the weight jumps across the cut. The cut runs through the
+  // coarse start's 2x2x2 blocks (x = 12 and 13 share one), which split there: the
+  // result must be as close to a tight solve's as the start from 0's, in fewer iterations.
+  const VolumeGrid g = make_grid(24, 24, 6, 0.001);
+  const SolidIndex index = make_solid_index(g, make_mask(g, [](int, int, int) { return true; }));
+  std::vector<int32_t> left, right;
+  std::vector<uint8_t> cut(size_t(index.size()), 0);
+  for (int32_t s = 0; s < index.size(); ++s) {
+    const Eigen::Vector3i v = index.voxel(s);
+    if (v.x() == 0) left.push_back(s);
+    if (v.x() == 23) right.push_back(s);
+    if (v.y() < 18 && v.x() == 12) cut[size_t(s)] |= 1u << 1;
+    if (v.y() < 18 && v.x() == 13) cut[size_t(s)] |= 1u << 0;
+  }
+  HarmonicOptions tight;
+  tight.coarse_start = false;
+  tight.tolerance = 1e-9;
+  const HarmonicWeights ref = harmonic_bone_weights(index, {left, right}, {}, cut, tight);
+  HarmonicOptions from_zero;
+  from_zero.coarse_start = false;
+  HarmonicOptions coarse;
+  coarse.coarse_min_voxels = 0;
+  const HarmonicWeights a = harmonic_bone_weights(index, {left, right}, {}, cut, from_zero);
+  const HarmonicWeights b = harmonic_bone_weights(index, {left, right}, {}, cut, coarse);
+  ASSERT_EQ(b.coarse_iterations.size(), 2u);
+  EXPECT_TRUE(a.coarse_iterations.empty());
+  auto worst = [&](const HarmonicWeights& w) {
+    double e = 0;
+    for (size_t k = 0; k < 2; ++k)
+      for (size_t s = 0; s < w.weight[k].size(); ++s) e = std::max(e, double(std::abs(w.weight[k][s] - ref.weight[k][s])));
+    return e;
+  };
+  EXPECT_LT(worst(b), 2e-3);
+  EXPECT_LE(worst(b), worst(a) + 1e-4);
+  EXPECT_LT(b.iterations[0], a.iterations[0]);
+  EXPECT_LT(b.residual[0], coarse.tolerance);
+  // Across the cut the weight jumps (the two sides see their own seeds first).
+  const float near_left = b.weight[0][size_t(index.find(12, 2, 3))], near_right = b.weight[0][size_t(index.find(13, 2, 3))];
+  EXPECT_GT(near_left - near_right, 0.2f);
+}
+
 TEST(HarmonicBoneWeights, BadInputsAreRefused) {
   const Bar bar = make_bar(10);
   EXPECT_THROW(harmonic_bone_weights(bar.index, {{bar.index.size()}}), std::invalid_argument);

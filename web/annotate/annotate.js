@@ -410,6 +410,27 @@ async function start() {
   if (state.inlineTree) { select.disabled = true; select.title = 'the loaded file gives its own tree'; }
   select.addEventListener('change', () => { remember(); state.template = select.value; state.solved = {}; setTree(); changed(true); });
   $('zoom').addEventListener('change', () => { state.zoom = Number($('zoom').value); sizeCanvas(); });
+  $('load-file').addEventListener('change', async () => {
+    const file = $('load-file').files[0];
+    if (!file) return;
+    let parsed;
+    try { parsed = JSON.parse(await file.text()); } catch (e) { message(file.name + ': not JSON: ' + e.message, true); return; }
+    if (!parsed || typeof parsed !== 'object' || !parsed.skeleton) { message(file.name + ': no "skeleton" in it', true); return; }
+    const t = parsed.skeleton.template, tree = parsed.skeleton.tree;
+    if (tree ? !Array.isArray(tree) || !tree.every((e) => Array.isArray(e) && typeof e[0] === 'string')
+             : !state.scan.templates[t]) {
+      message(file.name + ': /skeleton: expected a "template" (' + Object.keys(state.scan.templates).join(' or ') +
+              ') or a "tree" of [node, parent] pairs', true);
+      return;
+    }
+    remember();
+    state.solved = {};
+    load(parsed);
+    select.value = state.template;
+    select.disabled = !!state.inlineTree;
+    message('loaded ' + file.name + ' (not saved yet)');
+    await changed(true);
+  });
   const strip = $('strip');
   for (let f = 0; f < state.scan.frames; ++f) {
     const box = document.createElement('div');

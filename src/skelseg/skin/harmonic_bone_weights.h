@@ -21,8 +21,10 @@
 // Solve: conjugate gradients with a Jacobi preconditioner on the free voxels, all bones in
 //      lockstep (the matrix is the same for every bone, only the right-hand side from the
 //      seeds differs: one pass over the matrix serves every bone), float vectors, double
-//      sums, from 0 until each bone's residual 2-norm falls below `tolerance` times that of
-//      its right-hand side or `max_iterations` pass. Voxels in parallel (TBB).
+//      sums, until each bone's residual 2-norm falls below `tolerance` times that of its
+//      right-hand side or `max_iterations` pass; started from the solution of the coarse
+//      system of 2x2x2 blocks (HarmonicOptions::coarse_start), or from 0. Voxels in
+//      parallel (TBB).
 // Deterministic: the sums are taken per fixed block of voxels and added in block order,
 //      so the result does not depend on the thread count or the scheduling.
 #pragma once
@@ -41,6 +43,14 @@ struct HarmonicOptions {
   double tolerance = 1e-4;
   // Iterations per bone at most. Default 4000 (the 291k-voxel toy needs 64, 2026-12-25).
   int max_iterations = 4000;
+  // Start the solve from the coarse system's solution (2x2x2 blocks of free voxels, split
+  // where a cut or the surface separates them; Galerkin, solved to coarse_tolerance) rather
+  // than from 0, when there are coarse_min_voxels free voxels or more. Default on. The
+  // stop is the same (relative to the right-hand side), so the result meets the same
+  // tolerance; only the iterations differ.
+  bool coarse_start = true;
+  double coarse_tolerance = 1e-3;
+  int coarse_min_voxels = 20000;
 };
 
 struct HarmonicWeights {
@@ -48,6 +58,7 @@ struct HarmonicWeights {
   std::vector<uint8_t> reached;            // per solid id
   std::vector<int> iterations;             // per bone
   std::vector<double> residual;            // per bone: final relative residual
+  std::vector<int> coarse_iterations;      // per bone, of the coarse start (empty without one)
 };
 
 HarmonicWeights harmonic_bone_weights(const SolidIndex& index, const std::vector<std::vector<int32_t>>& seeds,
