@@ -49,7 +49,7 @@ std::string http(int port, const std::string& method, const std::string& path, c
     ::close(fd);
     throw std::runtime_error("cannot connect");
   }
-  std::string raw = method + " " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\nContent-Length: " +
+  std::string raw = method + " " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: " +
                     std::to_string(body.size()) + "\r\n\r\n" + body;
   ::send(fd, raw.data(), raw.size(), MSG_NOSIGNAL);
   std::string reply;

@@ -5,7 +5,8 @@
 // generator's annotations writes the same document, atomically, and a bad one is refused
 // with the file and the field named, leaving the file as it was; a live run gives the
 // report and a radius edit recomputes only what the radius touches; and bad requests
-// (path escapes, huge bodies, bad JSON, wrong types and methods, no length) get 4xx with
+// (path escapes, huge bodies, bad JSON, wrong types and methods, no length, a foreign
+// Host, a POST that is not JSON) get 4xx with
 // a message, never a crash. Startup refusals: a non-loopback --listen, a broken
 // annotations file to resume.
 #include <arpa/inet.h>
@@ -307,6 +308,15 @@ TEST(AnnotateServer, BadRequestsAreRefusedWithAMessage) {
   EXPECT_EQ(send_raw(port, "POST /api/save HTTP/1.0\r\nContent-Length: 100\r\n\r\n{}").status, 400);  // short body
   EXPECT_EQ(send_raw(port, "NONSENSE\r\n\r\n").status, 400);
   EXPECT_EQ(send_raw(port, "GET / HTTP/1.0\r\nX: " + std::string(20000, 'a') + "\r\n\r\n").status, 431);
+  // Another site cannot drive it: a foreign Host (DNS rebinding), a POST that is not JSON
+  // (what a cross-site form or a "simple" request can send).
+  EXPECT_EQ(send_raw(port, "GET /api/scan HTTP/1.0\r\nHost: evil.example:8765\r\n\r\n").status, 403);
+  EXPECT_EQ(send_raw(port, "GET /api/scan HTTP/1.0\r\nHost: localhost:8765\r\n\r\n").status, 200);
+  const std::string form = f.generated.dump();
+  EXPECT_EQ(send_raw(port, "POST /api/save HTTP/1.0\r\nHost: 127.0.0.1\r\nContent-Type: text/plain\r\nContent-Length: " +
+                               std::to_string(form.size()) + "\r\n\r\n" + form).status,
+            415);
+  EXPECT_EQ(send_raw(port, "POST /api/save HTTP/1.0\r\nContent-Length: 2\r\n\r\n{}").status, 415);
   // Still serving after all that.
   EXPECT_EQ(request(port, "GET", "/api/status").status, 200);
   EXPECT_FALSE(fs::exists(f.synth.scan_dir / "annotations.json"));

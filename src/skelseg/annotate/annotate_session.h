@@ -27,6 +27,7 @@ struct AnnotateSettings {
   std::optional<std::filesystem::path> cache;   // default OUT/cache
   std::optional<std::filesystem::path> config;  // options for the live runs, as `skelseg run --config`
   double max_reprojection_px = 5.0;             // a click farther from its node is flagged (skeleton option)
+  bool allow_remote = false;  // serve any Host header (else only 127.x.x.x and localhost: no DNS rebinding)
 };
 
 struct AnnotateRun {

@@ -304,6 +304,26 @@ HttpReply answer_annotate_request(AnnotateSession& session, const HttpRequest& r
   auto wrong_method = [&](const char* allowed) {
     return error_reply(405, "", "", request.method + " " + path + ": only " + allowed);
   };
+  // Another site's page in the same browser must not drive this one: a Host other than a
+  // loopback name (DNS rebinding) is refused, and so is a POST that is not JSON (a form
+  // or a "simple" cross-site request cannot send application/json without a preflight,
+  // which this server never answers).
+  if (!session.settings.allow_remote) {
+    auto it = request.headers.find("host");
+    if (it != request.headers.end()) {
+      const std::string host = it->second.substr(0, it->second.rfind(':') == std::string::npos || it->second.back() == ']'
+                                                         ? std::string::npos
+                                                         : it->second.rfind(':'));
+      if (host != "localhost" && host.rfind("127.", 0) != 0 && host != "[::1]")
+        return error_reply(403, "", "", "Host \"" + it->second + "\" is not this machine (pass --allow-remote to serve it)");
+    }
+  }
+  if (post) {
+    auto it = request.headers.find("content-type");
+    const std::string type = it == request.headers.end() ? "" : it->second.substr(0, it->second.find(';'));
+    if (type != "application/json")
+      return error_reply(415, "", "", "POST " + path + ": expected Content-Type: application/json, got \"" + type + "\"");
+  }
   try {
     if (path == "/" || path == "/index.html" || path == "/annotate.js" || path == "/annotate.css") {
       if (!get) return wrong_method("GET");

@@ -73,6 +73,7 @@ int run_annotate_server(AnnotateServerOptions options, const std::atomic<bool>& 
     write_file_atomically(file.string(), live.dump(2) + "\n");
     s.config = file;
   }
+  s.allow_remote = options.allow_remote;
   session.settings = s;
 
   const int fd = open_http_listener(options.listen);
