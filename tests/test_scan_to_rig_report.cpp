@@ -192,6 +192,8 @@ TEST_F(ScanToRigReport, BadMeshSkinAndReportOptionsAreNamed) {  // and the segme
       {R"({"format": "skelseg-config/1", "mesh": {"target_triangles": 1.5}})", "/mesh/target_triangles"},
       {R"({"format": "skelseg-config/1", "mesh": {"simplify_max_error_voxels": 0}})", "/mesh/simplify_max_error_voxels"},
       {R"({"format": "skelseg-config/1", "skin": {"max_influences": 9}})", "/skin/max_influences"},
+      {R"({"format": "skelseg-config/1", "skin": {"harmonic_tolerance": 0}})", "/skin/harmonic_tolerance"},
+      {R"({"format": "skelseg-config/1", "skin": {"harmonic_tolerance": 0.5}})", "/skin/harmonic_tolerance"},
       {R"({"format": "skelseg-config/1", "report": {"image_size": 3}})", "/report/image_size"},
       // The segmentation's graph cut (segment/label_bones_by_graph_cut.h): a typo in the
       // method, an energy that is not a metric, negative weights, bands or cores out of range.

@@ -62,13 +62,19 @@ int run_annotate_server(AnnotateServerOptions options, const std::atomic<bool>& 
   }
   make_folder(s.out, "--out");
   if (s.cache) make_folder(*s.cache, "--cache");
-  // The live runs' options: the given config with no texture bake and the report's texture
-  // section from one frame (a preview of the rig; `skelseg run` on the saved file makes
-  // the asset): a radius edit's result comes back in about a second, not three.
+  // The live runs' options: the given config with no texture bake, the report's texture
+  // section from one frame and the weights solved to 1e-3 unless the config says (a
+  // preview of the rig; `skelseg run` on the saved file makes the asset).
   {
     nlohmann::json live = s.config ? read_json_file(*s.config) : nlohmann::json{{"format", "skelseg-config/1"}};
     if (!live.is_object()) throw InputError(s.config->string(), "", "expected a config object");
-    live.merge_patch({{"texture", {{"enabled", false}}}, {"report", {{"texture_frames", 1}}}});
+    // The harmonic weights to 1e-3: from the coarse start as close to a tight solve as
+    // 1e-4 from 0 was (257k voxels: mean error 5.0e-4 against 5.9e-4), in 16 iterations
+    // instead of 28 (bench/README.md, "The harmonic weights' coarse start").
+    nlohmann::json patch = {{"texture", {{"enabled", false}}}, {"report", {{"texture_frames", 1}}}};
+    if (!(live.contains("skin") && live["skin"].is_object() && live["skin"].contains("harmonic_tolerance")))
+      patch["skin"] = {{"harmonic_tolerance", 1e-3}};
+    live.merge_patch(patch);
     const fs::path file = s.out / "live-config.json";
     write_file_atomically(file.string(), live.dump(2) + "\n");
     s.config = file;

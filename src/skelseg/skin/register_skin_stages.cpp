@@ -136,7 +136,8 @@ void register_skin_stages(StageRegistry& registry) {
                          {"seed_scale", BoneCoreOptions{}.scale},
                          {"seed_trim", BoneCoreOptions{}.trim},
                          {"depth_exponent", kDefaultDepthExponent},
-                         {"radius_falloff", kDefaultRadiusFalloff}};
+                         {"radius_falloff", kDefaultRadiusFalloff},
+                         {"harmonic_tolerance", HarmonicOptions{}.tolerance}};
     s.inputs = {{"index", artifact_type<SolidIndex>()},
                 {"segment", artifact_type<Segmentation>()},
                 {"skeleton", artifact_type<Skeleton3d>()}};
@@ -151,6 +152,10 @@ void register_skin_stages(StageRegistry& registry) {
       if (!(seed_options.trim >= 0 && seed_options.trim < 0.5)) j["seed_trim"].fail("expected a number in [0, 0.5)");
       const double exponent = j["depth_exponent"].number();
       if (!(exponent >= 0 && exponent <= 16)) j["depth_exponent"].fail("expected a number in [0, 16]");
+      HarmonicOptions harmonic_options;
+      harmonic_options.tolerance = j["harmonic_tolerance"].number();
+      if (!(harmonic_options.tolerance >= 1e-8 && harmonic_options.tolerance <= 0.1))
+        j["harmonic_tolerance"].fail("expected a number in [1e-8, 0.1]");
       const double radius_falloff = j["radius_falloff"].number();
       if (!(radius_falloff >= 0 && radius_falloff <= 100)) j["radius_falloff"].fail("expected a number in [0, 100] (0: off)");
       const SolidIndex& index = in.value<SolidIndex>("index");
@@ -167,7 +172,8 @@ void register_skin_stages(StageRegistry& registry) {
       std::vector<std::vector<int32_t>> seeds;
       for (const auto& b : bones)
         seeds.push_back(bone_core_seeds(index, bone_shape_of(skeleton, b), children[size_t(b.second)] == 0, seed_options).voxels);
-      HarmonicWeights harmonic = harmonic_bone_weights(index, seeds, depth_conductance(index, exponent), segment.cut_mask);
+      HarmonicWeights harmonic =
+          harmonic_bone_weights(index, seeds, depth_conductance(index, exponent), segment.cut_mask, harmonic_options);
       out.weight = std::move(harmonic.weight);
       if (radius_falloff > 0) {
         std::vector<BoneShape> judged;
@@ -182,7 +188,7 @@ void register_skin_stages(StageRegistry& registry) {
       for (uint8_t r : harmonic.reached) reached += r;
       const int most = harmonic.iterations.empty() ? 0 : *std::max_element(harmonic.iterations.begin(), harmonic.iterations.end());
       const double worst = harmonic.residual.empty() ? 0 : *std::max_element(harmonic.residual.begin(), harmonic.residual.end());
-      if (worst > HarmonicOptions{}.tolerance)
+      if (worst > harmonic_options.tolerance)
         log_warn("bone_weights_unconverged", "the harmonic weights stopped before converging",
                  {{"worst_residual", worst}, {"iterations", most}});
       nlohmann::json counts = {{"bones", out.weight.size()}, {"reached_voxels", reached},
