@@ -4,8 +4,9 @@
 #     coverage (SKELSEG_FUZZ=ON): the whole test suite, then every fuzz target for
 #     SKELSEG_FUZZ_SECONDS (default 20) each, from committed seeds and fuzz/make_corpora.sh's.
 #   build-tsan: clang-14 -O1, ThreadSanitizer: the tests of the parallel parts (fusion, the
-#     cleanup passes, per-bone fast marching, segmentation, skinning, the DAG runner,
-#     concurrent runs sharing a cache, the daemon) with a ThreadSanitizer-instrumented libtbb
+#     cleanup passes, per-bone fast marching, segmentation, skinning and the harmonic
+#     weights, the DAG runner, concurrent runs sharing a cache, the daemon, the annotate
+#     server's HTTP, live-run and thumbnail threads) with a ThreadSanitizer-instrumented libtbb
 #     (scripts/build_tsan_tbb.sh), so TBB's worker threads are checked too.
 # Any sanitizer report aborts its process (-fno-sanitize-recover=all, halt_on_error), so the
 # test fails and so does this script. Tests honour SKELSEG_SANITIZER_BUILD (compiled in) to
@@ -39,8 +40,8 @@ bash scripts/check_skips.sh asan "$asan"
 # ThreadSanitizer: the executables of the parallel parts and the binaries they run.
 tsan=${SKELSEG_TSAN_BUILD_DIR:-build-tsan}
 tsan_tests=(test_integrate_frame test_fuse_truth test_tsdf_vdb test_clean_volume test_fast_marching
-  test_segment_truth test_skin_weights test_pipeline_runner test_pipeline_cache test_skelsegd
-  test_sanitizers_report)
+  test_segment_truth test_skin_weights test_harmonic_bone_weights test_pipeline_runner test_pipeline_cache
+  test_skelsegd test_annotate_server test_sanitizers_report)
 stamp "instrumented libtbb"
 pin=()
 tsan_tbb=(-DSKELSEG_TSAN_TBB_DIR=)
