@@ -448,6 +448,12 @@ async function start() {
   }
   // Pointer events carry fractional positions (mouse events are whole CSS pixels).
   $('overlay').addEventListener('pointerdown', onCanvasClick);
+  // The result pane opens on the report's mesh and test poses, not its title.
+  $('result').addEventListener('load', () => {
+    const d = $('result').contentDocument;
+    const h = d ? [...d.querySelectorAll('h2')].find((e) => e.textContent.startsWith('Mesh coloured')) : null;
+    if (h) d.defaultView.scrollTo(0, h.offsetTop);  // the pane only: scrollIntoView would move the page too
+  });
   $('undo').addEventListener('click', undo);
   $('save').addEventListener('click', save);
   $('run').addEventListener('click', run);
