@@ -10,7 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "skelseg/core/error.h"
 #include "skelseg/fusion/tsdf_vdb.h"
+#include "skelseg/job/run_job.h"
 #include "skelseg/io/read_image_file.h"
 #include "skelseg/io/write_png_file.h"
 #include "skelseg/synth/synth_scan.h"
@@ -389,6 +391,48 @@ TEST_F(RunJob, BadInputExitsWithTwoAndNamesFileAndField) {
     EXPECT_TRUE(contains(r.output, file.string())) << r.output;
     EXPECT_EQ(read_text(file), "not a folder");
   }
+}
+
+TEST_F(RunJob, AConfigPatchIsMergedBeforeTheOptionsAreCheckedAndNamesTheConfig) {
+  // JobSpec::config_patch (skelseg annotate's previews): merged over the config file's
+  // content before its options are resolved, so a value of the wrong kind in it is refused
+  // as one in the file would be, naming the file; with no file, named "config". Checked
+  // before any work: no output folder appears.
+  const fs::path config = scratch("config-patched.json");
+  write_text(config, R"({"format": "skelseg-config/1", "report": {"image_size": 320}})");
+  skelseg::JobSpec spec;
+  spec.scan = scan_;
+  spec.annotations = annotations_;
+  spec.out = scratch("out-patched");
+  spec.config = config;
+  spec.config_patch = {{"skin", {{"method", 3}}}};
+  try {
+    skelseg::run_job(spec);
+    ADD_FAILURE() << "the patch's bad value was not refused";
+  } catch (const skelseg::InputError& e) {
+    EXPECT_EQ(e.file(), config.string());
+    EXPECT_EQ(e.field(), "/skin/method");
+  }
+  spec.config.reset();
+  try {
+    skelseg::run_job(spec);
+    ADD_FAILURE() << "the patch's bad value was not refused without a config file";
+  } catch (const skelseg::InputError& e) {
+    EXPECT_EQ(e.file(), "config");
+    EXPECT_EQ(e.field(), "/skin/method");
+  }
+  EXPECT_FALSE(fs::exists(spec.out));
+  // check_config_file: what run_job checks of a file before any work.
+  write_text(config, R"({"format": "skelseg-config/1", "report": {"image_sise": 320}})");
+  try {
+    skelseg::check_config_file(config);
+    ADD_FAILURE() << "an unknown key was not refused";
+  } catch (const skelseg::InputError& e) {
+    EXPECT_EQ(e.file(), config.string());
+    EXPECT_EQ(e.field(), "/report/image_sise");
+  }
+  write_text(config, R"({"format": "skelseg-config/1", "report": {"image_size": 320}})");
+  EXPECT_NO_THROW(skelseg::check_config_file(config));
 }
 
 TEST_F(RunJob, JsonLogLinesOnly) {

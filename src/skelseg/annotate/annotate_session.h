@@ -26,6 +26,15 @@ struct AnnotateSettings {
   std::filesystem::path out;          // live runs: OUT/run-annotations.json in, OUT/result/ out
   std::optional<std::filesystem::path> cache;   // default OUT/cache
   std::optional<std::filesystem::path> config;  // options for the live runs, as `skelseg run --config`
+  // Merged over the config for the live runs (JobSpec::config_patch): a preview of the rig,
+  // `skelseg run` on the saved file makes the asset. No texture bake, the report's texture
+  // section from one frame, and the harmonic weights to 1e-3 unless the config sets them:
+  // from the coarse start as close to a tight solve as 1e-4 from 0 was (257k voxels: mean
+  // error 5.0e-4 against 5.9e-4), in 16 iterations instead of 28 (bench/README.md, "The
+  // harmonic weights' coarse start").
+  nlohmann::json preview_patch = {{"texture", {{"enabled", false}}},
+                                  {"report", {{"texture_frames", 1}}},
+                                  {"skin", {{"harmonic_tolerance", 1e-3}}}};
   double max_reprojection_px = 5.0;             // a click farther from its node is flagged (skeleton option)
   bool allow_remote = false;  // serve any Host header (else only 127.x.x.x and localhost: no DNS rebinding)
 };

@@ -1,7 +1,5 @@
 #include "skelseg/annotate/answer_annotate_request.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -149,33 +147,13 @@ HttpReply ground_reply(const AnnotateSession& session, const HttpRequest& reques
                           {"grid", ground_grid(session.scan, plane)}});
 }
 
-// The body checked as `skelseg run` checks an annotations file: written to a private file
-// beside the target, read back with read_annotations and checked against the scan. The
-// error names the target file ("not saved"). Returns the canonical text.
+// The body checked as `skelseg run` checks an annotations file (read_annotations, then
+// against the scan), errors naming the target file "(not saved)". Returns the text to save.
 std::string checked_annotations_text(const AnnotateSession& session, const HttpRequest& request,
                                      const fs::path& target) {
   const json body = parse_json_text(request.body, kBody);
-  const std::string text = body.dump(2) + "\n";
-  const fs::path probe = target.parent_path() / ("." + target.filename().string() + ".check-" + std::to_string(::getpid()));
-  {
-    std::ofstream out(probe, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.good()) throw InternalError("cannot write " + probe.string());
-  }
-  struct Remove {
-    fs::path path;
-    ~Remove() {
-      std::error_code ec;
-      fs::remove(path, ec);
-    }
-  } remove{probe};
-  try {
-    const Annotations a = read_annotations(probe);
-    check_annotations_against_scan(a, session.scan);
-  } catch (const InputError& e) {
-    throw InputError(target.string() + " (not saved)", e.field(), e.message());
-  }
-  return text;
+  check_annotations_against_scan(read_annotations(body, target.string() + " (not saved)"), session.scan);
+  return body.dump(2) + "\n";
 }
 
 HttpReply save_reply(AnnotateSession& session, const HttpRequest& request) {

@@ -16,7 +16,7 @@
 #include "skelseg/core/log.h"
 #include "skelseg/io/read_annotations.h"
 #include "skelseg/io/read_scan.h"
-#include "skelseg/io/write_file_atomically.h"
+#include "skelseg/job/run_job.h"
 #include "skelseg/service/http_listener.h"
 
 namespace skelseg {
@@ -54,31 +54,16 @@ int run_annotate_server(AnnotateServerOptions options, const std::atomic<bool>& 
     if (!::mkdtemp(pattern.data())) throw InputError("--out", "", "cannot create a temporary folder " + pattern);
     s.out = pattern;
   }
-  if (s.config) {  // the click limit the runs will apply, for the page's flags
+  if (s.config) {  // checked now, as `skelseg run` would; and the click limit its runs apply
+    check_config_file(*s.config);
     const nlohmann::json config = read_json_file(*s.config);
     const JsonRef j(config, s.config->string());
-    if (j.is_object() && j.has("skeleton") && j["skeleton"].has("max_reprojection_px"))
+    if (j.has("skeleton") && j["skeleton"].has("max_reprojection_px"))
       s.max_reprojection_px = j["skeleton"]["max_reprojection_px"].positive();
+    if (j.has("skin") && j["skin"].has("harmonic_tolerance")) s.preview_patch["skin"].erase("harmonic_tolerance");
   }
   make_folder(s.out, "--out");
   if (s.cache) make_folder(*s.cache, "--cache");
-  // The live runs' options: the given config with no texture bake, the report's texture
-  // section from one frame and the weights solved to 1e-3 unless the config says (a
-  // preview of the rig; `skelseg run` on the saved file makes the asset).
-  {
-    nlohmann::json live = s.config ? read_json_file(*s.config) : nlohmann::json{{"format", "skelseg-config/1"}};
-    if (!live.is_object()) throw InputError(s.config->string(), "", "expected a config object");
-    // The harmonic weights to 1e-3: from the coarse start as close to a tight solve as
-    // 1e-4 from 0 was (257k voxels: mean error 5.0e-4 against 5.9e-4), in 16 iterations
-    // instead of 28 (bench/README.md, "The harmonic weights' coarse start").
-    nlohmann::json patch = {{"texture", {{"enabled", false}}}, {"report", {{"texture_frames", 1}}}};
-    if (!(live.contains("skin") && live["skin"].is_object() && live["skin"].contains("harmonic_tolerance")))
-      patch["skin"] = {{"harmonic_tolerance", 1e-3}};
-    live.merge_patch(patch);
-    const fs::path file = s.out / "live-config.json";
-    write_file_atomically(file.string(), live.dump(2) + "\n");
-    s.config = file;
-  }
   s.allow_remote = options.allow_remote;
   session.settings = s;
 

@@ -43,6 +43,7 @@ void run_annotate_worker(AnnotateSession& session) {
       spec.out = s.out / "result";
       spec.cache = s.cache ? *s.cache : s.out / "cache";
       spec.config = s.config;
+      spec.config_patch = s.preview_patch;
       spec.log_fields = {{"annotate_run", run}};
       const JobResult result = run_job(spec);
       nlohmann::json stages = nlohmann::json::array(), recomputed = nlohmann::json::array();

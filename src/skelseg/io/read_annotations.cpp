@@ -153,8 +153,9 @@ std::vector<Click> read_clicks(const JsonRef& j, size_t at_least, const char* wh
 }
 
 
-Annotations read_annotations(const std::filesystem::path& file) {
-  nlohmann::json doc = read_json_file(file);
+Annotations read_annotations(const std::filesystem::path& file) { return read_annotations(read_json_file(file), file); }
+
+Annotations read_annotations(const nlohmann::json& doc, const std::filesystem::path& file) {
   JsonRef j(doc, file.string());
   if (!j.is_object()) j.fail("expected a JSON object, got " + describe_json(doc));
   j.only_keys({"format", "ground", "skeleton"});

@@ -34,6 +34,9 @@
 namespace skelseg {
 
 Annotations read_annotations(const std::filesystem::path& file);
+// The same for a document already parsed (the annotate page's save and run requests);
+// `file` is the name errors and sources give.
+Annotations read_annotations(const nlohmann::json& doc, const std::filesystem::path& file);
 
 // A list of clicks ({"frame": F, "pixel": [x, y]}, nothing else) of at least `at_least`
 // (else an InputError at j saying `why`), as read_annotations reads them: for readers of

@@ -130,6 +130,12 @@ void add_report_section(nlohmann::json& report, const std::string& kind, const A
 
 }  // namespace
 
+void check_config_file(const fs::path& config) {
+  StageRegistry registry;
+  register_builtin_stages(registry);
+  resolve_stage_options(registry, read_config(config), config.string());
+}
+
 nlohmann::json default_config() {
   StageRegistry registry;
   register_builtin_stages(registry);
@@ -154,6 +160,10 @@ JobResult run_job(const JobSpec& spec) {
   register_builtin_stages(registry);
   const std::string config_name = spec.config ? spec.config->string() : "config";
   nlohmann::json config = read_config(spec.config);
+  if (!spec.config_patch.is_null()) {
+    if (config.is_null()) config = {{"format", kConfigFormat}};
+    config.merge_patch(spec.config_patch);
+  }
   StageOptions options = resolve_stage_options(registry, config, config_name);
 
   const std::map<std::string, std::string> sources = {{"scan", artifact_type<Scan>()},

@@ -33,6 +33,11 @@ struct JobSpec {
   std::filesystem::path annotations;  // annotations.json
   std::filesystem::path out;          // output folder (created; replaced as a whole)
   std::optional<std::filesystem::path> config;    // options JSON (configs/default.json's shape)
+  // Merged over the config's content (a JSON merge patch, RFC 7386) after it is read and
+  // checked, before the stages' options are resolved: for a caller that changes a few
+  // options of its own (skelseg annotate's previews). Errors still name `config`. Null:
+  // none.
+  nlohmann::json config_patch = nullptr;
   std::optional<std::filesystem::path> cache;     // stage cache folder (must exist)
   std::optional<std::filesystem::path> pipeline;  // pipeline JSON; default: the built-in scan_to_rig
   // Also write the pipeline's tsdf_vdb output (<name>.tsdf.vdb, the fused volume). Off by
@@ -65,5 +70,11 @@ JobResult run_job(const JobSpec& spec);
 // The options every stage reads, with their defaults, as a config file holds them
 // (configs/default.json is this, verbatim).
 nlohmann::json default_config();
+
+// A config file checked as run_job checks it before any work (an object of option
+// sections, its format, known sections and keys, each value of its default's kind): an
+// InputError naming the file and the field. Values are checked by the stages that read
+// them, when they run.
+void check_config_file(const std::filesystem::path& config);
 
 }  // namespace skelseg
