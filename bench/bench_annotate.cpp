@@ -14,24 +14,20 @@
 // No peer: no tool annotates an RGB-D scan for a skeleton pipeline (the paper's prototype
 // took 10-20 s per edit). Prints one JSON line.
 // Usage: bench_annotate [work_dir=/tmp/skelseg-bench-annotate] [threads=2]
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 
-#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "skelseg/annotate/run_annotate_server.h"
 #include "skelseg/core/log.h"
 #include "skelseg/synth/synth_scan.h"
+#include "../tests/support/annotate_server_thread.h"
+#include "../tests/support/http_client.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -39,26 +35,12 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// The body of a 2xx answer; anything else ends the benchmark with its status and body.
 std::string http(int port, const std::string& method, const std::string& path, const std::string& body = "") {
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    throw std::runtime_error("cannot connect");
-  }
-  std::string raw = method + " " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: " +
-                    std::to_string(body.size()) + "\r\n\r\n" + body;
-  ::send(fd, raw.data(), raw.size(), MSG_NOSIGNAL);
-  std::string reply;
-  char buf[65536];
-  ssize_t n;
-  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) reply.append(buf, size_t(n));
-  ::close(fd);
-  if (reply.rfind("HTTP/1.0 2", 0) != 0) throw std::runtime_error(method + " " + path + ": " + reply.substr(0, 300));
-  return reply.substr(reply.find("\r\n\r\n") + 4);
+  const skelseg::testing::HttpAnswer a = skelseg::testing::http_request(port, method, path, body);
+  if (a.status / 100 != 2)
+    throw std::runtime_error(method + " " + path + ": " + std::to_string(a.status) + " " + a.body.substr(0, 300));
+  return a.body;
 }
 
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
@@ -108,21 +90,11 @@ int main(int argc, char** argv) {
   skelseg::AnnotateServerOptions server;
   server.settings.scan = scan.scan_dir;
   server.settings.out = work / "live";
-  server.listen = "127.0.0.1:0";
-  std::atomic<bool> stop{false};
-  std::promise<int> port_promise;
-  auto port_future = port_promise.get_future();
   const auto started = Clock::now();
-  std::thread t([&] {
-    try {
-      skelseg::run_annotate_server(server, stop, [&](int p) { port_promise.set_value(p); });
-    } catch (...) {
-      port_promise.set_exception(std::current_exception());
-    }
-  });
   json out;
   try {
-    const int port = port_future.get();
+    const skelseg::testing::AnnotateServerThread running(server);
+    const int port = running.port();
     out["server_start_ms"] = ms_since(started);
     out["open_cold_ms"] = open_page(port, size_t(o.cameras));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -149,8 +121,6 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     out["error"] = e.what();
   }
-  stop.store(true);
-  t.join();
   std::printf("%s\n", out.dump().c_str());
   return out.contains("error") ? 1 : 0;
 }

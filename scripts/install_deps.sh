@@ -46,33 +46,20 @@ else
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The glTF validator, pinned by tools/gltf_validator/package-lock.json.
+# The npm tools the tests run, each pinned by its tools/DIR/package-lock.json and installed
+# by its tools/DIR/install.sh when the installed version differs: the glTF validator, three.js
+# (whose GLTFLoader the tests load the .glb files with) and chrome-remote-interface (with
+# which the annotate page's browser test drives chromium).
 if [ "${SKELSEG_NO_TOOLS:-0}" != "1" ]; then
-  validator_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/gltf_validator"
-  want_version="$(node -p "require('$validator_dir/package-lock.json').packages['node_modules/gltf-validator'].version")"
-  have_version="$(node -p "try { require('$validator_dir/node_modules/gltf-validator/package.json').version } catch (e) { '' }")"
-  if [ "$have_version" = "$want_version" ]; then
-    echo "install_deps: gltf-validator $have_version present"
-  else
-    "$validator_dir/install.sh"
-  fi
-  # three.js, whose GLTFLoader the tests load the .glb files with (tools/threejs_load).
-  three_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/threejs_load"
-  want_three="$(node -p "require('$three_dir/package-lock.json').packages['node_modules/three'].version")"
-  have_three="$(node -p "try { require('$three_dir/node_modules/three/package.json').version } catch (e) { '' }")"
-  if [ "$have_three" = "$want_three" ]; then
-    echo "install_deps: three $have_three present"
-  else
-    "$three_dir/install.sh"
-  fi
-  # chrome-remote-interface, with which the annotate page's browser test drives chromium
-  # (tools/annotate_browser).
-  cri_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/annotate_browser"
-  want_cri="$(node -p "require('$cri_dir/package-lock.json').packages['node_modules/chrome-remote-interface'].version")"
-  have_cri="$(node -p "try { require('$cri_dir/node_modules/chrome-remote-interface/package.json').version } catch (e) { '' }")"
-  if [ "$have_cri" = "$want_cri" ]; then
-    echo "install_deps: chrome-remote-interface $have_cri present"
-  else
-    "$cri_dir/install.sh"
-  fi
+  tools_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools"
+  for tool in gltf_validator:gltf-validator threejs_load:three annotate_browser:chrome-remote-interface; do
+    dir="$tools_dir/${tool%%:*}" package="${tool#*:}"
+    want="$(node -p "require('$dir/package-lock.json').packages['node_modules/$package'].version")"
+    have="$(node -p "try { require('$dir/node_modules/$package/package.json').version } catch (e) { '' }")"
+    if [ "$have" = "$want" ]; then
+      echo "install_deps: $package $have present"
+    else
+      "$dir/install.sh"
+    fi
+  done
 fi

@@ -10,13 +10,11 @@
 // BUILD/test-artifacts/annotate_page/ for a person to look at.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <future>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "skelseg/annotate/run_annotate_server.h"
+#include "support/annotate_server_thread.h"
 #include "support/small_synth_scan.h"
 #include "support/testing.h"
 
@@ -60,26 +58,8 @@ TEST(AnnotatePage, APersonsClicksInChromiumGiveTheGeneratorsAnnotations) {
   skelseg::AnnotateServerOptions o;
   o.settings.scan = synth.scan_dir;
   o.settings.out = dir / "live";
-  o.listen = "127.0.0.1:0";
-  std::atomic<bool> stop{false};
-  std::promise<int> port_promise;
-  auto port_future = port_promise.get_future();
-  std::thread server([&] {
-    try {
-      skelseg::run_annotate_server(o, stop, [&](int p) { port_promise.set_value(p); });
-    } catch (...) {
-      port_promise.set_exception(std::current_exception());
-    }
-  });
-  struct Join {
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~Join() {
-      stop.store(true);
-      t.join();
-    }
-  } join{stop, server};
-  const int port = port_future.get();
+  const skelseg::testing::AnnotateServerThread server(o);
+  const int port = server.port();
 
   const fs::path shots = fs::path(SKELSEG_BUILD_DIR) / "test-artifacts" / "annotate_page";
   fs::remove_all(shots);

@@ -9,16 +9,11 @@
 // Host, a POST that is not JSON) get 4xx with
 // a message, never a crash. Startup refusals: a non-loopback --listen, a broken
 // annotations file to resume.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <fstream>
-#include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -27,6 +22,8 @@
 #include "skelseg/io/read_annotations.h"
 #include "skelseg/io/read_scan.h"
 #include "skelseg/skeleton/triangulate_node.h"
+#include "support/annotate_server_thread.h"
+#include "support/http_client.h"
 #include "support/small_synth_scan.h"
 #include "support/testing.h"
 
@@ -34,79 +31,21 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using skelseg::testing::read_text;
 using skelseg::testing::ScratchDir;
 
-struct Answer {
-  int status = 0;
-  std::string content_type, body;
+// The shared client's answer, with its body as JSON.
+struct Answer : skelseg::testing::HttpAnswer {
   json json_body() const { return json::parse(body, nullptr, false); }
 };
 
-// One request over a fresh connection; `raw` sends the bytes as they are.
-Answer send_raw(int port, const std::string& raw) {
-  Answer a;
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return a;
-  }
-  ::send(fd, raw.data(), raw.size(), MSG_NOSIGNAL);
-  ::shutdown(fd, SHUT_WR);
-  std::string reply;
-  char buf[65536];
-  ssize_t n;
-  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) reply.append(buf, size_t(n));
-  ::close(fd);
-  if (reply.rfind("HTTP/1.", 0) == 0) a.status = std::stoi(reply.substr(9, 3));
-  const size_t type = reply.find("Content-Type: ");
-  if (type != std::string::npos) a.content_type = reply.substr(type + 14, reply.find("\r\n", type) - type - 14);
-  const size_t body = reply.find("\r\n\r\n");
-  if (body != std::string::npos) a.body = reply.substr(body + 4);
-  return a;
-}
+Answer send_raw(int port, const std::string& raw) { return {skelseg::testing::http_send(port, raw)}; }
 
 Answer request(int port, const std::string& method, const std::string& path, const std::string& body = "") {
-  std::string raw = method + " " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n";
-  if (method == "POST") raw += "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) + "\r\n";
-  return send_raw(port, raw + "\r\n" + body);
+  return {skelseg::testing::http_request(port, method, path, body)};
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-// A server on a free port for one test, stopped (and joined) at the end.
-class Server {
- public:
-  explicit Server(skelseg::AnnotateServerOptions o) {
-    o.listen = "127.0.0.1:0";
-    std::promise<int> port;
-    auto listening = port.get_future();
-    thread_ = std::thread([this, o, &port] {
-      try {
-        skelseg::run_annotate_server(o, stop_, [&](int p) { port.set_value(p); });
-      } catch (...) {
-        port.set_exception(std::current_exception());
-      }
-    });
-    port_ = listening.get();
-  }
-  ~Server() {
-    stop_.store(true);
-    thread_.join();
-  }
-  int port() const { return port_; }
-
- private:
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-  int port_ = 0;
-};
+using Server = skelseg::testing::AnnotateServerThread;
 
 struct Fixture {
   ScratchDir dir{"annotate-server"};
@@ -254,6 +193,18 @@ TEST(AnnotateServer, TheLiveRunShowsTheReportAndAnEditRecomputesLittle) {
   EXPECT_EQ(report.status, 200);
   EXPECT_NE(report.body.find("Test poses"), std::string::npos);
   EXPECT_TRUE(s["last"]["nodes"].contains("l_elbow"));
+  // A preview: no texture baked, the weights solved to 1e-3 (AnnotateSettings::preview_patch).
+  const json run_report = request(server.port(), "GET", "/api/result/report.json").json_body();
+  ASSERT_TRUE(run_report.is_object());
+  for (const auto& st : run_report["stages"]) {
+    if (st["name"] == "texture") {
+      EXPECT_EQ(st["counts"]["textured"], 0) << st.dump();
+    }
+    if (st["name"] == "weights") {  // stopped just under 1e-3, not under 1e-4
+      EXPECT_LT(st["counts"]["worst_residual"].get<double>(), 1e-3) << st.dump();
+      EXPECT_GT(st["counts"]["worst_residual"].get<double>(), 1e-4) << st.dump();
+    }
+  }
   // One node's radius changed: fusion and clean-up are cache hits; other bones' fields too.
   json edit = f.generated;
   edit["skeleton"]["nodes"]["l_elbow"]["radius"] = s["last"]["nodes"]["l_elbow"]["radius"].get<double>() * 1.25;
@@ -344,6 +295,32 @@ TEST(AnnotateServer, StartupRefusesWhatItCannotServe) {
     ADD_FAILURE() << "a broken annotations file was resumed";
   } catch (const skelseg::InputError& e) {
     EXPECT_NE(e.file().find("annotations.json"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AnnotateCommand, BadInputExitsTwoNamingTheFileOrOption) {
+  // Through the binary, as a user runs it: each refusal before serving is exit 2 with the
+  // file or option named, and nothing is served (the command returns).
+  Fixture f;
+  const std::string scan = f.synth.scan_dir.string();
+  const fs::path config = f.dir / "bad-config.json";
+  skelseg::testing::write_text(config, R"({"format": "skelseg-config/1", "skin": {"harmonic_tolerans": 0.001}})");
+  const fs::path broken = f.dir / "broken-annotations.json";
+  skelseg::testing::write_text(broken, R"({"format": "skelseg-annotations/1", "ground": {}})");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"annotate", "--scan", (f.dir / "no-such-scan").string(), "--listen", "127.0.0.1:0"}, "no-such-scan"},
+      {{"annotate", "--scan", scan, "--listen", "0.0.0.0:0"}, "--listen"},
+      {{"annotate", "--scan", scan, "--listen", "127.0.0.1:99999"}, "--listen"},
+      {{"annotate", "--scan", scan, "--listen", "127.0.0.1:0", "--config", config.string()},
+       config.string() + ":/skin/harmonic_tolerans"},
+      {{"annotate", "--scan", scan, "--listen", "127.0.0.1:0", "--annotations", broken.string()}, broken.string() + ":/ground"},
+      {{"annotate", "--scan", scan, "--listen", "127.0.0.1:0", "--annotations", (f.dir / "no-folder" / "a.json").string()},
+       "--annotations"},
+      {{"annotate", "--scan", scan, "--listen", "127.0.0.1:0", "--out", config.string()}, "--out"}};
+  for (const auto& [args, named] : cases) {
+    const auto r = skelseg::testing::run_skelseg(args);
+    EXPECT_EQ(r.exit_code, 2) << args.back() << "\n" << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << named << "\n" << r.output;
   }
 }
 

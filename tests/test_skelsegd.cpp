@@ -4,10 +4,7 @@
 // restart takes the running job back; two daemons on one spool run every job exactly
 // once; /healthz and /metrics answer with the counts of what happened. Plus the recovery
 // of a dead daemon's folder (finished results published, half-made ones rerun) in-process.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 
 #include <fstream>
 #include <map>
@@ -23,6 +20,7 @@
 #include "skelseg/synth/synth_scan.h"
 #include "support/small_synth_scan.h"
 #include "support/child_process.h"
+#include "support/http_client.h"
 #include "support/testing.h"
 
 namespace fs = std::filesystem;
@@ -71,34 +69,9 @@ struct Daemon {
   }
 };
 
-struct HttpAnswer {
-  int status = 0;
-  std::string body;
-};
+using skelseg::testing::HttpAnswer;
 
-HttpAnswer http_get(int port, const std::string& path) {
-  HttpAnswer answer;
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return answer;
-  }
-  const std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
-  ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
-  std::string reply;
-  char buf[4096];
-  ssize_t n;
-  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) reply.append(buf, static_cast<size_t>(n));
-  ::close(fd);
-  if (reply.rfind("HTTP/1.", 0) == 0) answer.status = std::stoi(reply.substr(9, 3));
-  const size_t body = reply.find("\r\n\r\n");
-  if (body != std::string::npos) answer.body = reply.substr(body + 4);
-  return answer;
-}
+HttpAnswer http_get(int port, const std::string& path) { return skelseg::testing::http_request(port, "GET", path); }
 
 // A Prometheus sample's value by its full name with labels, or -1.
 double metric(const std::string& text, const std::string& sample) {

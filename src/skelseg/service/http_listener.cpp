@@ -45,24 +45,6 @@ void send_all(int fd, const std::string& bytes) {
   }
 }
 
-// Reads up to the end of the request head (a blank line), at most 8 KiB, within 2 s.
-std::string read_request_head(int fd) {
-  std::string head;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-  char buf[1024];
-  while (head.size() < 8192 && head.find("\r\n\r\n") == std::string::npos && head.find("\n\n") == std::string::npos) {
-    const int left = int(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count());
-    if (left <= 0) break;
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, left) <= 0) break;
-    ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    head.append(buf, static_cast<size_t>(n));
-  }
-  return head;
-}
-
 void send_reply(int client, const HttpReply& reply) {
   send_all(client, "HTTP/1.0 " + std::to_string(reply.status) + " " + reason(reply.status) +
                        "\r\nContent-Type: " + reply.content_type + "\r\nContent-Length: " +
@@ -149,24 +131,6 @@ void answer_one_request(int client, const HttpLimits& limits,
   send_reply(client, reply);
 }
 
-void answer_one(int client, const std::function<HttpReply(const std::string&)>& handler) {
-  const std::string head = read_request_head(client);
-  const std::string line = head.substr(0, head.find_first_of("\r\n"));
-  const size_t sp1 = line.find(' '), sp2 = line.find(' ', sp1 == std::string::npos ? 0 : sp1 + 1);
-  HttpReply reply;
-  if (sp1 == std::string::npos) {
-    reply = {400, "text/plain; charset=utf-8", "bad request\n"};
-  } else if (line.substr(0, sp1) != "GET") {
-    reply = {405, "text/plain; charset=utf-8", "only GET\n"};
-  } else {
-    std::string target = line.substr(sp1 + 1, sp2 == std::string::npos ? std::string::npos : sp2 - sp1 - 1);
-    target = target.substr(0, target.find('?'));
-    reply = handler(target);
-  }
-  send_all(client, "HTTP/1.0 " + std::to_string(reply.status) + " " + reason(reply.status) +
-                       "\r\nContent-Type: " + reply.content_type + "\r\nContent-Length: " +
-                       std::to_string(reply.body.size()) + "\r\nConnection: close\r\n\r\n" + reply.body);
-}
 }  // namespace
 
 int open_http_listener(const std::string& host_port) {
@@ -201,17 +165,12 @@ int bound_port(int listen_fd) {
 }
 
 void answer_http_requests(int listen_fd, int timeout_ms, const std::function<HttpReply(const std::string&)>& handler) {
-  int wait_ms = timeout_ms;
-  for (;;) {
-    pollfd p{listen_fd, POLLIN, 0};
-    const int ready = ::poll(&p, 1, wait_ms);
-    if (ready <= 0) return;  // timeout, or a signal: the caller's loop checks its flags
-    int client = ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
-    if (client < 0) return;
-    answer_one(client, handler);
-    ::close(client);
-    wait_ms = 0;  // answer what is queued, then give the loop back
-  }
+  HttpLimits limits;  // the daemon's /healthz and /metrics: GET only, small requests
+  limits.max_head_bytes = 8192;
+  limits.max_body_bytes = 8192;
+  answer_http_requests(listen_fd, timeout_ms, limits, [&](const HttpRequest& request) {
+    return request.method == "GET" ? handler(request.path) : text_reply(405, "only GET");
+  });
 }
 
 void answer_http_requests(int listen_fd, int timeout_ms, const HttpLimits& limits,
