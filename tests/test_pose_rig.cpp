@@ -160,6 +160,25 @@ TEST(NamedPoses, QuadrupedSkipsArmsAndLiftsAFrontPaw) {
   EXPECT_GT(nose.x(), joints[find(joints, "nose")].position.x() + 0.01);
 }
 
+TEST(NamedPoses, ALegLiftsTowardsTheToysFrontWhateverItsShouldersSay) {
+  // The dog turned to face +X, its shoulders and hips moved onto its spine (where the
+  // fox's artist put them, and so the person's clicks): the front comes from the elbows
+  // and knees (skeleton/toy_facing_yaw.h), and the paw swings towards +X, not along the
+  // model frame's +Z.
+  std::vector<RigJoint> joints = toy_joints("quadruped");
+  for (const char* n : {"fl_shoulder", "fr_shoulder", "bl_hip", "br_hip"}) joints[size_t(find(joints, n))].position.x() = 0;
+  const Eigen::AngleAxisd turn(kPi / 2, Eigen::Vector3d::UnitY());  // +Z onto +X
+  for (RigJoint& j : joints) j.position = turn * j.position;
+  const auto poses = named_poses(joints);
+  ASSERT_FALSE(poses.empty());
+  ASSERT_EQ(poses[0].name, "leg_lifted");
+  const Eigen::Vector3d paw_rest = joints[find(joints, "fl_paw")].position;
+  const Eigen::Vector3d paw = posed_joint(joints, poses[0], "fl_paw");
+  EXPECT_GT(paw.x(), paw_rest.x() + 0.01);                 // forward
+  EXPECT_LT(std::abs(paw.z() - paw_rest.z()), 0.25 * (paw.x() - paw_rest.x()));  // not sideways
+  EXPECT_GT(paw.y(), paw_rest.y() + 0.01);
+}
+
 TEST(NamedPoses, UnknownNamesGiveNoPoses) {
   std::vector<RigJoint> joints = {{"root", -1, {0, 0, 0}}, {"tip", 0, {0, 1, 0}}};
   EXPECT_TRUE(named_poses(joints).empty());

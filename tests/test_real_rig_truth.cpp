@@ -32,6 +32,7 @@
 #include "skelseg/synth/read_rigged_model.h"
 #include "skelseg/synth/rigged_toy.h"
 #include "skelseg/synth/score_rig_against_truth.h"
+#include "skelseg/skeleton/toy_facing_yaw.h"
 #include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
 #include "support/export_test_rig.h"
@@ -415,6 +416,15 @@ TEST(RealRigTruth, ScoresOfTheBuiltInPipeline) {
                 (long long)r.vertices, r.dominant_accuracy, r.gross_errors, r.weight_l1, (long long)r.cross_part_triangles,
                 r.closed_parts, r.parts, r.coverage, (long long)r.off_surface);
     EXPECT_GT(r.coverage, 0.97) << c.name;  // the rig covers the whole character
+    {  // The report's views face the character (skeleton/toy_facing_yaw.h): its front read
+       // from the rig's joints is the artist's +Z (glTF's front), carried into the model
+       // frame, within 15 degrees (seen: 8 at most; on three cases the model frame's +Z is
+       // 85-105 degrees off, so the views would show the side).
+      const double yaw = skelseg::toy_facing_yaw(rig.joints);
+      Eigen::Vector3d front = world_to_model.linear() * (t.world_to_model.inverse().linear() * Eigen::Vector3d::UnitZ());
+      front.y() = 0;
+      EXPECT_LT(std::abs(std::remainder(yaw - std::atan2(front.x(), front.z()), 2 * M_PI)), 15 * M_PI / 180) << c.name;
+    }
     if (const char* dump = std::getenv("SKELSEG_DUMP")) {  // diagnosis: per vertex (model frame) its verdict, labels, normal
       std::FILE* f = std::fopen((std::string(dump) + "/" + c.name + ".txt").c_str(), "w");
       ASSERT_TRUE(f) << dump;

@@ -9,6 +9,7 @@
 #include "skelseg/core/json_geometry.h"
 #include "skelseg/synth/synth_scan.h"
 #include "skelseg/synth/truth.h"
+#include "skelseg/skeleton/toy_facing_yaw.h"
 #include "support/testing.h"
 
 using namespace skelseg;
@@ -126,6 +127,20 @@ TEST_F(ScanToRigReport, SectionsAgreeWithTruth) {
     EXPECT_GT(n["radius"].get<double>(), 0) << name;
     EXPECT_NEAR(n["position_model"][1].get<double>(), (truth.world_to_model * truth.nodes_world[i]).y(), 0.005)
         << name;
+  }
+
+  // The report's views turn to the toy's front (skeleton/toy_facing_yaw.h) read from the
+  // pipeline's nodes: the truth's front (the generator's toy faces its model +Z), carried
+  // into the pipeline's model frame, within 4 degrees (seen: 0.5; the model frame's own +Z
+  // is 8 degrees off here, and 85-105 on three real-rig cases: test_real_rig_truth).
+  {
+    std::vector<Eigen::Vector3d> positions;
+    for (const std::string& name : truth.model.tree.names) positions.push_back(vec3_of(report["nodes"][name]["position_model"]));
+    const double yaw = skelseg::toy_facing_yaw(truth.model.tree, positions);
+    Eigen::Vector3d front = w2m.linear() * (truth.world_to_model.inverse().linear() * Eigen::Vector3d::UnitZ());
+    front.y() = 0;
+    const double want = std::atan2(front.x(), front.z());
+    EXPECT_LT(std::abs(std::remainder(yaw - want, 2 * M_PI)), 4 * M_PI / 180) << yaw << " vs " << want;
   }
 
   // Clean-up counts: a 0.2 m toy at 2 mm voxels is tens of thousands of solid voxels

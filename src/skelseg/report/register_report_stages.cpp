@@ -71,13 +71,6 @@ double facing_yaw(const Skeleton3d& skeleton, const Eigen::Isometry3d& world_to_
   return toy_facing_yaw(skeleton.tree, positions);
 }
 
-double facing_yaw(const Rig& rig) {
-  SkeletonTree tree;
-  std::vector<Eigen::Vector3d> positions;
-  for (const RigJoint& j : rig.joints) tree.names.push_back(j.name), tree.parent.push_back(j.parent), positions.push_back(j.position);
-  return toy_facing_yaw(tree, positions);
-}
-
 ReportFigureOptions figure_options(const nlohmann::json& o) {
   JsonRef j(o, "config", "/report");
   ReportFigureOptions options;
@@ -159,7 +152,7 @@ void register_report_stages(StageRegistry& registry) {
     s.run = [](const StageInputs& in, const nlohmann::json& o, const std::string&, const StageContext&) {
       const Rig& rig = in.value<Rig>("rig");
       ReportFigureOptions options = figure_options(o);
-      options.yaw = facing_yaw(rig);
+      options.yaw = toy_facing_yaw(rig.joints);
       return figures_result(ReportFigures{{render_test_poses(rig, options)}});
     };
     registry.add(std::move(s));

@@ -60,4 +60,11 @@ double toy_facing_yaw(const SkeletonTree& tree, const std::vector<Eigen::Vector3
   return std::atan2(-left.z(), left.x());
 }
 
+double toy_facing_yaw(const std::vector<RigJoint>& joints) {
+  SkeletonTree tree;
+  std::vector<Eigen::Vector3d> positions;
+  for (const RigJoint& j : joints) tree.names.push_back(j.name), tree.parent.push_back(j.parent), positions.push_back(j.position);
+  return toy_facing_yaw(tree, positions);
+}
+
 }  // namespace skelseg

@@ -18,10 +18,13 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "skelseg/core/rig.h"
 #include "skelseg/core/skeleton.h"
 
 namespace skelseg {
 
 double toy_facing_yaw(const SkeletonTree& tree, const std::vector<Eigen::Vector3d>& positions_model);
+// The same for a rig's joints (names, parents and positions in the model frame).
+double toy_facing_yaw(const std::vector<RigJoint>& joints);
 
 }  // namespace skelseg

@@ -27,10 +27,7 @@ Eigen::Vector3d horizontal(const Eigen::Vector3d& v) { return Eigen::Vector3d(v.
 
 // The toy's forward (skeleton/toy_facing_yaw.h): +Z when no left/right pair lies apart.
 Eigen::Vector3d toy_forward(const std::vector<RigJoint>& joints) {
-  SkeletonTree tree;
-  std::vector<Eigen::Vector3d> positions;
-  for (const RigJoint& j : joints) tree.names.push_back(j.name), tree.parent.push_back(j.parent), positions.push_back(j.position);
-  const double yaw = toy_facing_yaw(tree, positions);
+  const double yaw = toy_facing_yaw(joints);
   return Eigen::Vector3d(std::sin(yaw), 0, std::cos(yaw));
 }
 
